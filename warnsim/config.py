@@ -1,0 +1,692 @@
+"""One configuration schema: frozen dataclasses, loaded from YAML strictly.
+
+Every field has a unit and a source in its ``doc``; ranges are checked on load. Any bad input
+(unknown key, wrong type, out-of-range value, a transition row that does not sum to one)
+raises a single :class:`ConfigError` naming the file, the dotted key path and what is allowed.
+Overrides by dotted path (``planner.horizon=6``) go through the same loader and checks.
+
+Sources (see ``../shared/REFERENCES.md`` in the project workspace, summarised in the README):
+
+- IDM: Treiber's traffic-simulation.de and the MovSim configs (Kesting): T 1.5 s, s0 2 m,
+  a 1.0 m/s^2, b 1.5 m/s^2, delta 4.
+- Emergency deceleration 9 m/s^2: SUMO's ``emergencyDecel`` default and MovSim.
+- Reaction delay T_D 1.0 s: Summala 2000 (unalerted drivers react in 1.0-1.3 s); Green 2000
+  (0.70-0.75 s expected, ~1.25 s unexpected).
+- Rewards and warning costs: the paper, section VI-A.
+- Planner dt 0.5 s, horizon 10: the paper, section VI-B.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+import types
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from enum import Enum, StrEnum
+from pathlib import Path
+from typing import Any, ClassVar
+
+import yaml
+
+from warnsim.warning import WARNINGS
+
+PROB_TOL = 1e-9
+"""Tolerance on a probability row summing to one."""
+
+
+class ConfigError(ValueError):
+    """Bad configuration input; the message names the source, the dotted key path and the rule."""
+
+    def __init__(self, source: str, path: str, message: str) -> None:
+        self.source = source
+        self.path = path
+        self.reason = message
+        where = f"{source}: {path}" if path else source
+        super().__init__(f"{where}: {message}")
+
+
+@dataclass(frozen=True)
+class Where:
+    """Where a value came from, for error messages."""
+
+    source: str
+    path: str
+
+    def child(self, key: str) -> Where:
+        return Where(self.source, f"{self.path}.{key}" if self.path else key)
+
+    def error(self, message: str) -> ConfigError:
+        return ConfigError(self.source, self.path, message)
+
+
+def _f(default: Any, doc: str, lo: float | None = None, hi: float | None = None,
+       lo_open: bool = False, hi_open: bool = False) -> Any:
+    """A dataclass field with documentation and an allowed range."""
+    meta = {"doc": doc, "lo": lo, "hi": hi, "lo_open": lo_open, "hi_open": hi_open}
+    if isinstance(default, (dict, list)) or dataclasses.is_dataclass(default):
+        return field(default_factory=lambda: default, metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+# --------------------------------------------------------------------------- custom value types
+
+
+@dataclass(frozen=True)
+class Population:
+    """A per-driver parameter (seconds), fixed within an episode and drawn once per episode.
+
+    YAML: a number (a population of one), or a mapping with ``dist`` one of
+    ``fixed`` (``value``), ``uniform`` (``low``, ``high``), ``normal`` (``mean``, ``std``,
+    truncated to [``low``, ``high``]) or ``lognormal`` (``median``, ``sigma`` of the log,
+    truncated to [``low``, ``high``]). The planner and estimator use :attr:`nominal`: the
+    value, the midpoint, the mean or the median.
+    """
+
+    dist: str
+    params: tuple[tuple[str, float], ...]
+
+    KEYS: ClassVar[dict[str, tuple[str, ...]]] = {
+        "fixed": ("value",),
+        "uniform": ("low", "high"),
+        "normal": ("mean", "std", "low", "high"),
+        "lognormal": ("median", "sigma", "low", "high"),
+    }
+
+    @classmethod
+    def fixed(cls, value: float) -> Population:
+        return cls("fixed", (("value", float(value)),))
+
+    def __getitem__(self, key: str) -> float:
+        return dict(self.params)[key]
+
+    @property
+    def nominal(self) -> float:
+        p = dict(self.params)
+        return {
+            "fixed": lambda: p["value"],
+            "uniform": lambda: 0.5 * (p["low"] + p["high"]),
+            "normal": lambda: p["mean"],
+            "lognormal": lambda: p["median"],
+        }[self.dist]()
+
+    def sample(self, rng: Any) -> float:
+        """One draw (seconds) with a ``numpy.random.Generator``; truncation by rejection."""
+        p = dict(self.params)
+        if self.dist == "fixed":
+            return p["value"]
+        if self.dist == "uniform":
+            return float(rng.uniform(p["low"], p["high"]))
+        for _ in range(10_000):
+            if self.dist == "normal":
+                x = float(rng.normal(p["mean"], p["std"]))
+            else:
+                x = float(p["median"] * math.exp(rng.normal(0.0, p["sigma"])))
+            if p["low"] <= x <= p["high"]:
+                return x
+        raise RuntimeError(f"population {self} rejected 10000 draws: truncation too narrow")
+
+    @classmethod
+    def from_yaml(cls, value: Any, where: Where) -> Population:
+        if _is_number(value):
+            v = float(value)
+            if v < 0:
+                raise where.error(f"must be >= 0 seconds, got {value!r}")
+            return cls.fixed(v)
+        if not isinstance(value, Mapping):
+            raise where.error(
+                f"must be a number of seconds or a mapping with 'dist' in {sorted(cls.KEYS)}, "
+                f"got {_tname(value)}"
+            )
+        dist = value.get("dist")
+        if dist not in cls.KEYS:
+            raise where.child("dist").error(f"must be one of {sorted(cls.KEYS)}, got {dist!r}")
+        keys = cls.KEYS[dist]
+        extra = sorted(set(value) - {"dist", *keys})
+        if extra:
+            raise where.child(str(extra[0])).error(
+                f"unknown key for dist {dist!r}; allowed: {', '.join(keys)}")
+        missing = [k for k in keys if k not in value]
+        if missing:
+            raise where.child(missing[0]).error(f"required for dist {dist!r}")
+        params = []
+        for k in keys:
+            v = value[k]
+            if not _is_number(v) or float(v) < 0 or not math.isfinite(float(v)):
+                raise where.child(k).error(f"must be a finite number >= 0, got {v!r}")
+            params.append((k, float(v)))
+        p = dict(params)
+        if "low" in p and p["low"] > p["high"]:
+            raise where.child("low").error(f"must be <= high ({p['high']}), got {p['low']}")
+        if dist == "normal" and not p["low"] <= p["mean"] <= p["high"]:
+            raise where.child("mean").error("must lie within [low, high]")
+        if dist == "lognormal" and not p["low"] <= p["median"] <= p["high"]:
+            raise where.child("median").error("must lie within [low, high]")
+        return cls(dist, tuple(params))
+
+    def to_yaml(self) -> Any:
+        if self.dist == "fixed":
+            return self["value"]
+        return {"dist": self.dist, **dict(self.params)}
+
+
+MODE_TARGETS = (
+    "UNCHANGED", "SAFE", "BLIND", "BRAKE",
+    "DELAY(BLIND->SAFE)", "DELAY(BLIND->BRAKE)", "DELAY(SAFE->BRAKE)",
+)
+"""What a transition entry may send a mode to. BRAKE and DELAY start with fresh clocks;
+UNCHANGED keeps the mode and its clock."""
+
+ROW_KINDS = ("BLIND", "SAFE", "BRAKE", "DELAY")
+
+_ALLOWED_TARGETS = {
+    "BLIND": ("UNCHANGED", "BLIND", "SAFE", "BRAKE", "DELAY(BLIND->SAFE)",
+              "DELAY(BLIND->BRAKE)", "DELAY(SAFE->BRAKE)"),
+    "SAFE": ("UNCHANGED", "SAFE", "BRAKE", "DELAY(SAFE->BRAKE)"),
+    "BRAKE": ("UNCHANGED", "BRAKE"),
+    "DELAY": ("UNCHANGED", "BRAKE"),
+}
+_RULE_TEXT = {
+    "BLIND": "a warning may leave a blind driver blind or make them notice",
+    "SAFE": "a warning never makes an attentive (SAFE) driver blind",
+    "BRAKE": "a warning never turns BRAKE into SAFE (paper III-B): only UNCHANGED or BRAKE",
+    "DELAY": "a pending reaction is kept (UNCHANGED) or replaced by an immediate BRAKE",
+}
+
+
+def _canon_target(text: str) -> str:
+    return "".join(str(text).split()).upper()
+
+
+@dataclass(frozen=True)
+class TransitionTable:
+    """Behaviour transition T(mode, w) of paper section III-B, as a table.
+
+    YAML: ``{ROW: {warning: {target: probability}}}`` with ROW in BLIND, SAFE, BRAKE, DELAY
+    (the last two apply to every clock), warning in none/text/voice/alarm/takeover and target
+    in :data:`MODE_TARGETS`. Rules (DESIGN.md): every row sums to 1; ``takeover`` sends every
+    mode to BRAKE at once; ``none`` leaves every mode UNCHANGED; a warning never turns BRAKE
+    into SAFE; a warning never makes a SAFE driver blind. ``none`` and ``takeover`` may be left
+    out (the rules fix them); the BRAKE and DELAY rows may be left out (UNCHANGED for every
+    warning but takeover); BLIND and SAFE must give text, voice and alarm.
+    """
+
+    rows: tuple[tuple[str, tuple[tuple[str, tuple[tuple[str, float], ...]], ...]], ...]
+
+    def distribution(self, row: str, warning: str) -> dict[str, float]:
+        return dict(dict(dict(self.rows)[row])[warning])
+
+    @classmethod
+    def from_yaml(cls, value: Any, where: Where) -> TransitionTable:
+        if not isinstance(value, Mapping):
+            raise where.error(f"must be a mapping of rows {ROW_KINDS}, got {_tname(value)}")
+        for key in value:
+            if str(key).upper() not in ROW_KINDS:
+                raise where.child(str(key)).error(f"unknown row; allowed: {', '.join(ROW_KINDS)}")
+        given = {str(k).upper(): v for k, v in value.items()}
+        rows = []
+        for row in ROW_KINDS:
+            rw = where.child(row)
+            spec = given.get(row)
+            if spec is None:
+                if row in ("BLIND", "SAFE"):
+                    raise rw.error("row is required (text, voice and alarm entries)")
+                spec = {}
+            if not isinstance(spec, Mapping):
+                raise rw.error(
+                    f"must be a mapping of warnings to distributions, got {_tname(spec)}")
+            for w in spec:
+                if w not in WARNINGS:
+                    raise rw.child(str(w)).error(f"unknown warning; allowed: {', '.join(WARNINGS)}")
+            entries = []
+            for w in WARNINGS:
+                ww = rw.child(w)
+                dist = spec.get(w)
+                if dist is None:
+                    if w == "none" or row in ("BRAKE", "DELAY"):
+                        dist = {"UNCHANGED": 1.0}
+                    if w == "takeover":
+                        dist = {"BRAKE": 1.0}
+                    if dist is None:
+                        raise ww.error("required: a mapping {target: probability}")
+                entries.append((w, cls._parse_dist(row, w, dist, ww)))
+            rows.append((row, tuple(entries)))
+        return cls(tuple(rows))
+
+    @staticmethod
+    def _parse_dist(row: str, w: str, dist: Any, where: Where) -> tuple[tuple[str, float], ...]:
+        if not isinstance(dist, Mapping) or not dist:
+            raise where.error(f"must be a non-empty mapping {{target: probability}}, got {dist!r}")
+        out: dict[str, float] = {}
+        for raw_target, p in dist.items():
+            target = _canon_target(raw_target)
+            tw = where.child(str(raw_target))
+            if target not in MODE_TARGETS:
+                raise tw.error(f"unknown target; allowed: {', '.join(MODE_TARGETS)}")
+            if target not in _ALLOWED_TARGETS[row]:
+                raise tw.error(f"rule broken: {_RULE_TEXT[row]}; allowed in row {row}: "
+                               f"{', '.join(_ALLOWED_TARGETS[row])}")
+            if not _is_number(p) or not 0.0 <= float(p) <= 1.0:
+                raise tw.error(f"probability must be a number in [0, 1], got {p!r}")
+            if row in ("BLIND", "SAFE") and target == row:
+                target = "UNCHANGED"
+            out[target] = out.get(target, 0.0) + float(p)
+        total = sum(out.values())
+        if abs(total - 1.0) > PROB_TOL:
+            raise where.error(f"rule broken: row must sum to 1 (tolerance {PROB_TOL:g}), sums to "
+                              f"{total!r}")
+        if w == "none" and out.get("UNCHANGED", 0.0) != 1.0:
+            raise where.error("rule broken: 'none' leaves every mode unchanged "
+                              "(must be {UNCHANGED: 1})")
+        if w == "takeover" and out.get("BRAKE", 0.0) != 1.0:
+            raise where.error("rule broken: 'takeover' sends every mode to BRAKE at once "
+                              "(must be {BRAKE: 1})")
+        return tuple(sorted((t, p) for t, p in out.items() if p > 0.0))
+
+    def to_yaml(self) -> Any:
+        return {row: {w: dict(d) for w, d in ws} for row, ws in self.rows}
+
+
+@functools.cache
+def _load_default_transition() -> TransitionTable:
+    path = Path(__file__).with_name("data") / "transition_default.yaml"
+    with path.open() as fh:
+        data = yaml.safe_load(fh)
+    return TransitionTable.from_yaml(data, Where(str(path), "transition"))
+
+
+@dataclass(frozen=True)
+class InitialBelief:
+    """Initial belief over the unclocked modes ``SAFE`` and ``BLIND``; sums to 1."""
+
+    blind: float = 0.5
+    safe: float = 0.5
+
+    @classmethod
+    def from_yaml(cls, value: Any, where: Where) -> InitialBelief:
+        if not isinstance(value, Mapping):
+            raise where.error(f"must be a mapping {{blind: p, safe: p}}, got {_tname(value)}")
+        probs = {}
+        for k, p in value.items():
+            key = str(k).lower()
+            if key not in ("blind", "safe"):
+                raise where.child(str(k)).error("unknown mode; allowed: blind, safe")
+            if not _is_number(p) or not 0.0 <= float(p) <= 1.0:
+                raise where.child(str(k)).error(f"probability must be in [0, 1], got {p!r}")
+            probs[key] = float(p)
+        total = sum(probs.values())
+        if abs(total - 1.0) > PROB_TOL:
+            raise where.error(f"probabilities must sum to 1 (tolerance {PROB_TOL:g}), sum to "
+                              f"{total!r}")
+        return cls(probs.get("blind", 0.0), probs.get("safe", 0.0))
+
+    def to_yaml(self) -> Any:
+        return {"blind": self.blind, "safe": self.safe}
+
+
+class InitialMode(StrEnum):
+    """Ground-truth mode at t = 0 (the paper's experiments start BLIND)."""
+
+    blind = "blind"
+    safe = "safe"
+
+
+class Predictor(StrEnum):
+    """Planner's prediction model ``g`` of the other vehicles."""
+
+    oracle = "oracle"
+    constant_velocity = "constant_velocity"
+    constant_acceleration = "constant_acceleration"
+
+
+# --------------------------------------------------------------------------- schema sections
+
+
+@dataclass(frozen=True)
+class VehicleLimits:
+    """Limits that clip every ego action (m/s^2, magnitudes)."""
+
+    accel_max: float = _f(2.0, "largest acceleration, m/s^2 (design default)", lo=0.0)
+    decel_max: float = _f(9.0, "emergency deceleration magnitude, m/s^2 (SUMO emergencyDecel, "
+                               "MovSim)", lo=0.0, lo_open=True)
+
+
+@dataclass(frozen=True)
+class IdmParams:
+    """Intelligent Driver Model of SAFE and BLIND (Treiber; MovSim configs by Kesting)."""
+
+    v0: float | None = _f(None, "desired speed, m/s; null means reward.v_desire", lo=0.0,
+                          lo_open=True)
+    T: float = _f(1.5, "time headway, s (Treiber: 1.5, realistic 0.8-2)", lo=0.0)
+    s0: float = _f(2.0, "jam distance, m (Treiber, MovSim)", lo=0.0)
+    a: float = _f(1.0, "maximum acceleration, m/s^2 (MovSim)", lo=0.0, lo_open=True)
+    b: float = _f(1.5, "comfortable deceleration, m/s^2 (MovSim)", lo=0.0, lo_open=True)
+    delta: float = _f(4.0, "acceleration exponent (Treiber)", lo=0.0, lo_open=True)
+
+
+@dataclass(frozen=True)
+class DriverParams:
+    """The human driver: initial mode, per-driver timings and action noise."""
+
+    initial_mode: InitialMode = _f(InitialMode.blind, "ground-truth mode at t = 0 (paper VI-A)")
+    T_D: Population = _f(Population.fixed(1.0), "reaction delay, s (Summala 2000: 1.0-1.3 s "
+                                                "unalerted; Green 2000)")
+    T_R: Population = _f(Population.fixed(1.0), "duration of the reflex brake, s (design)")
+    action_noise_sigma: float = _f(0.1, "std of the ground-truth action noise, m/s^2", lo=0.0)
+    likelihood_sigma: float = _f(0.3, "std of the estimator's Gaussian likelihood, m/s^2", lo=0.0,
+                                 lo_open=True)
+    a_decelerate: float = _f(-4.0, "BRAKE's fixed acceleration, m/s^2 (negative)", hi=0.0,
+                             hi_open=True)
+
+
+@dataclass(frozen=True)
+class WarningCosts:
+    """R_warning of the paper (section VI-A): the cost of issuing each warning."""
+
+    none: float = _f(0.0, "cost of no warning", hi=0.0)
+    text: float = _f(-1.0, "cost of a text warning", hi=0.0)
+    voice: float = _f(-20.0, "cost of a voice warning", hi=0.0)
+    alarm: float = _f(-50.0, "cost of an alarm", hi=0.0)
+    takeover: float = _f(-1e8, "cost of taking over control", hi=0.0)
+
+    def of(self, warning: str) -> float:
+        return float(getattr(self, warning))
+
+
+@dataclass(frozen=True)
+class RewardParams:
+    """R_traj = -w_v (v - v_desire)^2 - w_acc a^2 per 0.1 s step (paper section VI-A)."""
+
+    w_v: float = _f(0.5, "weight of the squared speed error (paper)", lo=0.0)
+    w_acc: float = _f(0.1, "weight of the squared acceleration (paper)", lo=0.0)
+    v_desire: float | None = _f(None, "desired speed, m/s; null means the scenario's ego speed "
+                                      "(11 m/s in the paper)", lo=0.0)
+    warning_cost: WarningCosts = _f(WarningCosts(), "R_warning per warning (paper)")
+
+
+@dataclass(frozen=True)
+class EstimatorParams:
+    """Bayesian mode filter of paper section IV."""
+
+    initial_belief: InitialBelief = _f(InitialBelief(), "belief at t = 0 (design: 0.5/0.5)")
+    outlier_weight: float = _f(1e-9, "weight of a uniform outlier density mixed into every "
+                                     "mode's likelihood, so an action no mode explains leaves "
+                                     "the belief unchanged instead of collapsing it", lo=0.0,
+                               hi=1.0, hi_open=True)
+
+
+@dataclass(frozen=True)
+class PlannerParams:
+    """Optimal warning searcher of paper section V."""
+
+    dt: float = _f(0.5, "planner step and decision period, s (paper)", lo=0.0, lo_open=True)
+    horizon: int = _f(10, "search horizon in planner steps (paper: 10, i.e. 5 s)", lo=1)
+    discount: float = _f(0.95, "discount gamma per planner step", lo=0.0, hi=1.0)
+    Th_safety: float = _f(0.2, "eq. 9 threshold on b(BLIND)", lo=0.0, hi=1.0)
+    collision_penalty: float = _f(1e12, "finite collision cost, charged once per branch", lo=0.0)
+    belief_floor: float = _f(1e-3, "POMDP drops root modes with less belief", lo=0.0, hi=1.0)
+    predictor: Predictor = _f(Predictor.oracle, "prediction model g of the other vehicles")
+
+
+@dataclass(frozen=True)
+class TtcLevels:
+    """TTC threshold (s) under which each warning level fires."""
+
+    text: float = _f(4.0, "s", lo=0.0)
+    voice: float = _f(3.0, "s (SUMO SSM's default TTC conflict threshold)", lo=0.0)
+    alarm: float = _f(2.5, "s (openpilot fcw.py)", lo=0.0)
+    takeover: float = _f(1.5, "s", lo=0.0)
+
+
+@dataclass(frozen=True)
+class RuleAlphas:
+    """alpha_w of eq. 12 per warning level; alpha = 1 is eq. 13's take-over condition."""
+
+    text: float = _f(-1.0, "alpha for text")
+    voice: float = _f(-0.5, "alpha for voice")
+    alarm: float = _f(0.0, "alpha for alarm")
+    takeover: float = _f(1.0, "alpha for take-over (eq. 13)")
+
+
+@dataclass(frozen=True)
+class BaselineParams:
+    """TTC-threshold and rule-based (eqs. 11-13) warning systems."""
+
+    ttc: TtcLevels = _f(TtcLevels(), "TTC thresholds per level")
+    rule_acc_min: float = _f(-6.67, "acc_min of eq. 11, m/s^2 (GB/T 33577: 0.68 g)", hi=0.0,
+                             hi_open=True)
+    rule_T_D: float = _f(1.0, "T_D of eq. 11, s", lo=0.0)
+    rule_alpha: RuleAlphas = _f(RuleAlphas(), "alpha_w per level")
+
+
+@dataclass(frozen=True)
+class Config:
+    """The whole configuration of a run."""
+
+    vehicle: VehicleLimits = _f(VehicleLimits(), "ego vehicle limits")
+    idm: IdmParams = _f(IdmParams(), "IDM of SAFE and BLIND")
+    driver: DriverParams = _f(DriverParams(), "the human driver")
+    transition: TransitionTable = field(default_factory=_load_default_transition,
+                                        metadata={"doc": "behaviour transition T(mode, w)"})
+    reward: RewardParams = _f(RewardParams(), "rewards")
+    estimator: EstimatorParams = _f(EstimatorParams(), "Bayesian filter")
+    planner: PlannerParams = _f(PlannerParams(), "warning searcher")
+    baselines: BaselineParams = _f(BaselineParams(), "TTC and rule-based baselines")
+
+    def __post_init__(self) -> None:
+        ttc = self.baselines.ttc
+        if not ttc.text >= ttc.voice >= ttc.alarm >= ttc.takeover:
+            raise ConfigError("config", "baselines.ttc",
+                              "thresholds must not rise with severity: text >= voice >= alarm "
+                              ">= takeover")
+        al = self.baselines.rule_alpha
+        if not al.text <= al.voice <= al.alarm <= al.takeover:
+            raise ConfigError("config", "baselines.rule_alpha",
+                              "alphas must not fall with severity: text <= voice <= alarm <= "
+                              "takeover")
+
+
+# --------------------------------------------------------------------------- strict loader
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _tname(v: Any) -> str:
+    return "null" if v is None else type(v).__name__
+
+
+def _build(tp: Any, value: Any, where: Where, meta: Mapping[str, Any]) -> Any:
+    origin = typing.get_origin(tp)
+    if origin in (types.UnionType, typing.Union):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if value is None:
+            return None
+        return _build(args[0], value, where, meta)
+    if dataclasses.is_dataclass(tp) and not hasattr(tp, "from_yaml"):
+        return _build_dataclass(tp, value, where)
+    if hasattr(tp, "from_yaml"):
+        return tp.from_yaml(value, where)
+    if isinstance(tp, type) and issubclass(tp, Enum):
+        allowed = [e.value for e in tp]
+        if value not in allowed:
+            raise where.error(f"must be one of {', '.join(map(str, allowed))}, got {value!r}")
+        return tp(value)
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise where.error(f"must be true or false, got {value!r}")
+        return value
+    if tp is int:
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise where.error(f"must be an integer, got {_tname(value)} {value!r}")
+        _check_range(float(value), where, meta)
+        return value
+    if tp is float:
+        if not _is_number(value):
+            raise where.error(f"must be a number, got {_tname(value)} {value!r}")
+        v = float(value)
+        if not math.isfinite(v):
+            raise where.error(f"must be finite, got {value!r}")
+        _check_range(v, where, meta)
+        return v
+    if tp is str:
+        if not isinstance(value, str):
+            raise where.error(f"must be a string, got {_tname(value)}")
+        return value
+    raise TypeError(f"config schema has an unsupported type {tp!r} at {where.path}")
+
+
+def _check_range(v: float, where: Where, meta: Mapping[str, Any]) -> None:
+    lo, hi = meta.get("lo"), meta.get("hi")
+    bad = (lo is not None and (v < lo or (meta.get("lo_open") and v == lo))) or (
+        hi is not None and (v > hi or (meta.get("hi_open") and v == hi)))
+    if bad:
+        lb = "" if lo is None else ("(" if meta.get("lo_open") else "[") + f"{lo:g}"
+        hb = "" if hi is None else f"{hi:g}" + (")" if meta.get("hi_open") else "]")
+        rng = f"{lb or '(-inf'}, {hb or 'inf)'}"
+        raise where.error(f"must be in {rng}, got {v!r}")
+
+
+def _build_dataclass(cls: Any, value: Any, where: Where) -> Any:
+    if value is None:
+        value = {}
+    if not isinstance(value, Mapping):
+        raise where.error(f"must be a mapping, got {_tname(value)}")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    for key in value:
+        if key not in fields:
+            raise where.child(str(key)).error(
+                f"unknown key; allowed: {', '.join(fields)}")
+    kwargs = {}
+    for name, f in fields.items():
+        if name in value:
+            kwargs[name] = _build(hints[name], value[name], where.child(name), f.metadata)
+    try:
+        return cls(**kwargs)
+    except ConfigError as exc:  # cross-field checks in __post_init__
+        raise ConfigError(where.source, exc.path, exc.reason) from None
+
+
+def to_plain(obj: Any) -> Any:
+    """The YAML-ready form of a config object (dicts, lists, numbers, strings)."""
+    if hasattr(obj, "to_yaml"):
+        return obj.to_yaml()
+    if dataclasses.is_dataclass(obj):
+        return {f.name: to_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, Enum):
+        return obj.value
+    return obj
+
+
+def dump_yaml(obj: Any) -> str:
+    """The resolved configuration as YAML text; loading it gives an equal object."""
+    return yaml.safe_dump(to_plain(obj), sort_keys=False, default_flow_style=False)
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` (VALUE read as a YAML scalar or flow collection) -> (key, value)."""
+    if "=" not in text:
+        raise ConfigError("--set", text, "must be KEY=VALUE with KEY a dotted path")
+    key, raw = text.split("=", 1)
+    key = key.strip()
+    if not key or any(not part for part in key.split(".")):
+        raise ConfigError("--set", text, "KEY must be a dotted path like planner.horizon")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else None
+    except yaml.YAMLError as exc:
+        raise ConfigError("--set", key, f"value is not valid YAML: {exc}") from None
+    return key, value
+
+
+def apply_overrides(data: Mapping[str, Any], overrides: Mapping[str, Any], source: str = "--set"
+                    ) -> dict[str, Any]:
+    """A deep copy of ``data`` with each dotted-path override set (paths are checked on build)."""
+    out = _deepcopy(data)
+    for key, value in overrides.items():
+        node = out
+        parts = key.split(".")
+        for i, part in enumerate(parts[:-1]):
+            nxt = node.get(part)
+            if nxt is None:
+                nxt = node[part] = {}
+            if not isinstance(nxt, dict):
+                raise ConfigError(source, ".".join(parts[: i + 1]),
+                                  f"is a value, not a section; cannot set {key}")
+            node = nxt
+        node[parts[-1]] = value
+    return out
+
+
+def _deepcopy(v: Any) -> Any:
+    if isinstance(v, Mapping):
+        return {k: _deepcopy(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_deepcopy(x) for x in v]
+    return v
+
+
+def read_yaml(path: str | Path) -> Any:
+    """YAML from a file; a missing file or a syntax error is a :class:`ConfigError`."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(str(p), "", "file not found")
+    try:
+        with p.open() as fh:
+            return yaml.safe_load(fh)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ConfigError(str(p), "", f"malformed YAML{at}: "
+                          f"{getattr(exc, 'problem', None) or exc}") from None
+
+
+def build_config(data: Any, source: str = "config",
+                 overrides: Mapping[str, Any] | None = None) -> Config:
+    """A :class:`Config` from plain data (as read from YAML), with optional overrides."""
+    overrides = dict(overrides or {})
+    if data is None:
+        data = {}
+    if not isinstance(data, Mapping):
+        raise ConfigError(source, "", f"top level must be a mapping, got {_tname(data)}")
+    merged = apply_overrides(data, overrides)
+    return build_checked(Config, merged, source, overrides)
+
+
+def build_checked(cls: Any, merged: Mapping[str, Any], source: str,
+                  overrides: Mapping[str, Any]) -> Any:
+    """Build ``cls`` from data; an error in an overridden path names the ``--set`` it came from."""
+    try:
+        return _build_dataclass(cls, merged, Where(source, ""))
+    except ConfigError as exc:
+        for key, value in overrides.items():
+            if exc.path == key or exc.path.startswith(key + ".") or key.startswith(exc.path + "."):
+                raise ConfigError(f"--set {key}={value!r}", exc.path, exc.reason) from None
+        raise
+
+
+def load_config(path: str | Path | None = None,
+                overrides: Mapping[str, Any] | None = None) -> Config:
+    """Load a configuration file (``None``: the defaults) and apply dotted-path overrides."""
+    if path is None:
+        return build_config({}, "defaults", overrides)
+    return build_config(read_yaml(path), str(path), overrides)
+
+
+def field_docs(cls: Any = Config, prefix: str = "") -> list[tuple[str, Any, str]]:
+    """(dotted path, default, doc) of every field, for documentation and ``warnsim config``."""
+    out: list[tuple[str, Any, str]] = []
+    default = cls()
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        path = f"{prefix}{f.name}"
+        tp = hints[f.name]
+        if dataclasses.is_dataclass(tp) and not hasattr(tp, "from_yaml"):
+            out += field_docs(tp, path + ".")
+        else:
+            out.append((path, to_plain(getattr(default, f.name)), f.metadata.get("doc", "")))
+    return out
+

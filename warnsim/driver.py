@@ -1,0 +1,131 @@
+"""Driver behaviour model (paper section III-A): action means, likelihood, ground truth.
+
+The planner and the estimator use :class:`DriverModel` with the nominal ``T_D``/``T_R``;
+the ground-truth driver of an episode uses the same model with its own drawn timings and
+samples noise and transitions from its own random streams.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from warnsim.config import Config, IdmParams
+from warnsim.idm import idm_accel
+from warnsim.modes import BLIND, SAFE, Mode, ModeSpace
+from warnsim.transition import TransitionModel
+from warnsim.warning import WarningLevel
+
+LOG_SQRT_2PI = 0.5 * np.log(2.0 * np.pi)
+
+
+def seconds_to_steps(seconds: float, step_length: float) -> int:
+    """Whole simulation steps nearest to ``seconds`` (clocks count whole steps)."""
+    return round(seconds / step_length)
+
+
+@dataclass(frozen=True)
+class DriverModel:
+    """The action mean of each behaviour (SAFE, BLIND, BRAKE) on a scene.
+
+    ``idm.v0`` is resolved (never ``None``); ``step_length`` is the simulation step (s), used to
+    keep every mean physically realisable: the speed cannot go below 0 within one step, so a
+    mean is never below ``-v / step_length``.
+    """
+
+    idm: IdmParams
+    a_decelerate: float
+    accel_max: float
+    decel_max: float
+    step_length: float
+
+    @classmethod
+    def from_config(cls, cfg: Config, v_desire: float, step_length: float) -> DriverModel:
+        v0 = cfg.idm.v0 if cfg.idm.v0 is not None else v_desire
+        return cls(dataclasses.replace(cfg.idm, v0=v0), cfg.driver.a_decelerate,
+                   cfg.vehicle.accel_max, cfg.vehicle.decel_max, step_length)
+
+    def clip(self, a: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Clip to the vehicle limits and to what the speed floor allows in one step."""
+        lo = np.maximum(-self.decel_max, -np.asarray(v, dtype=float) / self.step_length)
+        return np.clip(a, lo, self.accel_max)
+
+    def behaviour_means(self, v: np.ndarray | float, gap: np.ndarray | float,
+                        v_lead: np.ndarray | float) -> np.ndarray:
+        """Action means, shape ``(..., 3)`` in the order SAFE, BLIND, BRAKE.
+
+        ``v`` is the ego speed (m/s), ``gap`` the bumper gap to the vehicle in the ego's path
+        (m, ``np.inf`` when there is none) and ``v_lead`` that vehicle's speed; all broadcast.
+        SAFE follows that vehicle with IDM, BLIND drives as on a free road (paper eq. 1),
+        BRAKE applies ``a_decelerate`` (eq. 2).
+        """
+        v = np.asarray(v, dtype=float)
+        safe = idm_accel(v, v_lead, gap, self.idm)
+        blind = idm_accel(v, v, np.inf, self.idm)
+        safe, blind = np.broadcast_arrays(safe, blind)
+        brake = np.full_like(safe, self.a_decelerate)
+        means = np.stack([safe, blind, brake], axis=-1)
+        return self.clip(means, v[..., None] if v.ndim else v)
+
+    def mode_means(self, space: ModeSpace, v: np.ndarray | float, gap: np.ndarray | float,
+                   v_lead: np.ndarray | float) -> np.ndarray:
+        """Action mean of every mode of ``space``, shape ``(..., len(space))``."""
+        return self.behaviour_means(v, gap, v_lead)[..., space.behaviour]
+
+
+def gaussian_loglik(a: float | np.ndarray, means: np.ndarray, sigma: float) -> np.ndarray:
+    """``log pi(a | mode)`` for a Gaussian of std ``sigma`` around each mean (broadcasts)."""
+    z = (np.asarray(a, dtype=float) - means) / sigma
+    return -0.5 * z * z - np.log(sigma) - LOG_SQRT_2PI
+
+
+class GroundTruthDriver:
+    """The simulated human: one mode, its own ``T_D``/``T_R``, noise and transition draws.
+
+    Random streams are split from the given generator: noise and warning responses come from
+    separate streams and one uniform is drawn at every decision whatever the warning, so two
+    methods run with the same seed see the same noise and the same "luck" at each decision
+    (common random numbers, for comparisons paired by seed).
+    """
+
+    def __init__(self, model: DriverModel, transition: TransitionModel, mode: Mode,
+                 noise_sigma: float, rng: np.random.Generator) -> None:
+        self.model = model
+        self.transition = transition
+        self.space = transition.space
+        self.mode = mode
+        self.noise_sigma = noise_sigma
+        self._rng_noise, self._rng_transition = rng.spawn(2)
+
+    @classmethod
+    def from_config(cls, cfg: Config, model: DriverModel, rng: np.random.Generator
+                    ) -> GroundTruthDriver:
+        """Draw this driver's ``T_D`` and ``T_R`` from the configured populations."""
+        rng_pop, rng_rest = rng.spawn(2)
+        T_D = cfg.driver.T_D.sample(rng_pop)
+        T_R = cfg.driver.T_R.sample(rng_pop)
+        space = ModeSpace(seconds_to_steps(T_D, model.step_length),
+                          seconds_to_steps(T_R, model.step_length))
+        mode = BLIND if cfg.driver.initial_mode.value == "blind" else SAFE
+        driver = cls(model, TransitionModel(cfg.transition, space), mode,
+                     cfg.driver.action_noise_sigma, rng_rest)
+        driver.T_D, driver.T_R = T_D, T_R
+        return driver
+
+    def warn(self, warning: WarningLevel) -> Mode:
+        """Apply a warning at a decision instant: sample the new mode from T(mode, w)."""
+        u = float(self._rng_transition.random())
+        self.mode = self.transition.sample(self.mode, warning, u)
+        return self.mode
+
+    def act(self, v: float, gap: float, v_lead: float) -> float:
+        """This step's acceleration (m/s^2): the mode's mean plus noise, clipped."""
+        mean = self.model.behaviour_means(v, gap, v_lead)[int(self.mode.behaviour)]
+        noisy = mean + self.noise_sigma * float(self._rng_noise.standard_normal())
+        return float(self.model.clip(np.asarray(noisy), np.asarray(v)))
+
+    def advance(self) -> None:
+        """Let the mode's clock run one step."""
+        self.mode = self.mode.advance(self.space.T_R_steps)

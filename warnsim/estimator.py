@@ -1,0 +1,93 @@
+"""Bayesian estimate of the driver's mode (paper section IV, eqs. 6-8).
+
+Per decision (every planner ``dt``): *model prediction* with the warning just issued
+(eq. 6), then for each simulation step inside the period an *observation correction* with the
+likelihood of the ego acceleration measured in that step (eq. 7) followed by the *state
+transition* that runs every clock one step (eq. 8). Corrections are done in log space.
+
+Each mode's likelihood is a Gaussian around its action mean mixed with a small uniform
+outlier density over the vehicle's acceleration range (weight ``outlier_weight``). An action
+that no mode explains therefore leaves the belief where it was rather than driving every
+entry to zero; if the belief still degenerates (no finite weight at all), it falls back to
+the configured initial belief and :attr:`BeliefFilter.n_fallbacks` counts it. Never NaN.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from warnsim.config import Config
+from warnsim.driver import DriverModel, gaussian_loglik
+from warnsim.modes import BLIND, SAFE, ModeSpace
+from warnsim.transition import TransitionModel
+from warnsim.warning import WarningLevel
+
+
+class BeliefFilter:
+    """Belief over the modes of ``transition.space`` (nominal ``T_D``/``T_R``)."""
+
+    def __init__(self, model: DriverModel, transition: TransitionModel, sigma: float,
+                 initial: dict[str, float], outlier_weight: float = 0.0) -> None:
+        self.model = model
+        self.transition = transition
+        self.space: ModeSpace = transition.space
+        self.sigma = sigma
+        self.initial = np.zeros(len(self.space))
+        self.initial[self.space.index[BLIND]] = initial.get("blind", 0.0)
+        self.initial[self.space.index[SAFE]] = initial.get("safe", 0.0)
+        if not math.isclose(self.initial.sum(), 1.0, abs_tol=1e-9):
+            raise ValueError("initial belief must sum to 1")
+        self.belief = self.initial.copy()
+        self.n_fallbacks = 0
+        eps = float(outlier_weight)
+        self._log_keep = math.log1p(-eps)
+        self._log_outlier = (math.log(eps) - math.log(model.accel_max + model.decel_max)
+                             if eps > 0 else -math.inf)
+
+    @classmethod
+    def from_config(cls, cfg: Config, model: DriverModel, space: ModeSpace) -> BeliefFilter:
+        b = cfg.estimator.initial_belief
+        return cls(model, TransitionModel(cfg.transition, space), cfg.driver.likelihood_sigma,
+                   {"blind": b.blind, "safe": b.safe}, cfg.estimator.outlier_weight)
+
+    def predict(self, warning: WarningLevel) -> None:
+        """Eq. 6: ``b^-(pi) = sum_pi' T(pi', w) b(pi')``."""
+        self.belief = self.transition.predict(self.belief, warning)
+
+    def log_likelihood(self, v: float, gap: float, v_lead: float, a_obs: float) -> np.ndarray:
+        """Log of the (outlier-mixed) likelihood of ``a_obs`` under every mode."""
+        means = self.model.mode_means(self.space, v, gap, v_lead)
+        gauss = gaussian_loglik(a_obs, means, self.sigma) + self._log_keep
+        return np.logaddexp(gauss, self._log_outlier)
+
+    def correct(self, v: float, gap: float, v_lead: float, a_obs: float) -> None:
+        """Eq. 7 for one simulation step, on the scene at the start of that step."""
+        if not math.isfinite(a_obs):
+            raise ValueError(f"observed acceleration must be finite, got {a_obs!r}")
+        with np.errstate(divide="ignore"):
+            logw = np.log(self.belief) + self.log_likelihood(v, gap, v_lead, a_obs)
+        top = np.max(logw)
+        if not np.isfinite(top):
+            self.belief = self.initial.copy()
+            self.n_fallbacks += 1
+            return
+        w = np.exp(logw - top)
+        self.belief = w / w.sum()
+
+    def advance(self) -> None:
+        """Eq. 8 with the clocks: every BRAKE and DELAY clock runs one step."""
+        self.belief = self.space.advance_belief(self.belief)
+
+    def observe_step(self, v: float, gap: float, v_lead: float, a_obs: float) -> None:
+        """Correction then clock advance for one simulation step."""
+        self.correct(v, gap, v_lead, a_obs)
+        self.advance()
+
+    def kind_probabilities(self) -> dict[str, float]:
+        """Belief summed per kind: SAFE, BLIND, BRAKE, DELAY."""
+        out: dict[str, float] = {}
+        for m, p in zip(self.space.modes, self.belief, strict=True):
+            out[m.kind.name] = out.get(m.kind.name, 0.0) + float(p)
+        return out

@@ -1,0 +1,33 @@
+"""Intelligent Driver Model (Treiber, Hennecke & Helbing 2000), vectorised and SUMO-free."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from warnsim.config import IdmParams
+
+GAP_EPS_M = 0.01
+"""Gaps are floored at this many metres so a contact gives a large finite braking demand."""
+
+
+def idm_accel(v: np.ndarray | float, v_lead: np.ndarray | float, gap: np.ndarray | float,
+              p: IdmParams, v0: float | None = None) -> np.ndarray:
+    """IDM acceleration (m/s^2) of a follower at speed ``v`` behind a leader.
+
+    ``gap`` is the bumper-to-bumper distance in metres (``np.inf`` for a free road, in which
+    case ``v_lead`` is ignored); ``v0`` overrides ``p.v0`` (which may be ``None`` in a
+    configuration that defers it to the desired speed). Shapes broadcast; the result is not
+    clipped to any vehicle limit.
+    """
+    v0 = p.v0 if v0 is None else v0
+    if v0 is None:
+        raise ValueError("IDM v0 is not resolved: pass v0 or set idm.v0")
+    v = np.asarray(v, dtype=float)
+    gap = np.asarray(gap, dtype=float)
+    free = 1.0 - (v / v0) ** p.delta
+    dv = v - np.asarray(v_lead, dtype=float)
+    with np.errstate(invalid="ignore"):
+        s_star = p.s0 + np.maximum(0.0, v * p.T + v * dv / (2.0 * np.sqrt(p.a * p.b)))
+        interaction = np.where(np.isinf(gap), 0.0,
+                               (s_star / np.maximum(gap, GAP_EPS_M)) ** 2)
+    return p.a * (free - interaction)
