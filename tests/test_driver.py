@@ -133,3 +133,14 @@ def test_warned_driver_samples_the_table(cfg: Config, space: ModeSpace) -> None:
     assert set(counts) == set(exact)
     for m, p in exact.items():
         assert counts[m] / n == pytest.approx(p, abs=4 * np.sqrt(p * (1 - p) / n))
+
+
+def test_scalar_means_equal_the_batch_means(model: DriverModel) -> None:
+    rng = np.random.default_rng(1)
+    v = rng.uniform(0, 15, 300)
+    gap = np.where(rng.random(300) < 0.2, np.inf, rng.uniform(-1, 60, 300))
+    v_lead = rng.uniform(0, 15, 300)
+    batch = model.behaviour_means(v, gap, v_lead)
+    for i in range(300):
+        np.testing.assert_allclose(model.behaviour_means_scalar(v[i], gap[i], v_lead[i]),
+                                   batch[i], rtol=1e-12, atol=1e-12)

@@ -7,7 +7,7 @@ import pytest
 
 from warnsim import dynamics
 from warnsim.config import IdmParams
-from warnsim.idm import idm_accel
+from warnsim.idm import idm_accel, idm_accel_scalar
 
 P = IdmParams(v0=11.0)
 
@@ -55,3 +55,12 @@ def test_vectorised_over_a_batch_and_free_road_ignores_leader() -> None:
 def test_contact_gives_a_finite_large_braking_demand() -> None:
     out = idm_accel(10.0, 5.0, np.array([0.0, -1.0]), P)
     assert np.all(np.isfinite(out)) and np.all(out < -100.0)
+
+
+def test_scalar_path_equals_the_vectorised_one() -> None:
+    rng = np.random.default_rng(0)
+    for _ in range(500):
+        v, v_lead = rng.uniform(0, 20, 2)
+        gap = float(rng.choice([np.inf, rng.uniform(-2, 80)]))
+        assert idm_accel_scalar(v, v_lead, gap, P, P.v0) == pytest.approx(
+            float(idm_accel(v, v_lead, gap, P)), rel=1e-12, abs=1e-12)

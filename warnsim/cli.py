@@ -21,6 +21,56 @@ def _overrides(items: Sequence[str] | None) -> dict:
     return out
 
 
+def _split_overrides(items: Sequence[str] | None) -> tuple[dict, dict]:
+    """``--set`` values: ``scenario.*`` paths go to the scenario, the rest to the config."""
+    cfg_over, sc_over = {}, {}
+    for key, value in _overrides(items).items():
+        if key.startswith("scenario."):
+            sc_over[key[len("scenario."):]] = value
+        else:
+            cfg_over[key] = value
+    return cfg_over, sc_over
+
+
+def _cmd_run(ns: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from warnsim.config import dump_yaml
+    from warnsim.episode import resolve_config, run_episode
+    from warnsim.methods import UnknownMethodError, make_method
+    from warnsim.outputs import write_decisions, write_episodes, write_steps
+    from warnsim.scenario import load_scenario
+
+    cfg_over, sc_over = _split_overrides(ns.set)
+    scenario = load_scenario(ns.scenario, sc_over)
+    if ns.gap is not None:
+        scenario = scenario.with_gap(ns.gap)
+    cfg = load_config(ns.config, cfg_over)
+    options = {"schedule": ns.schedule} if ns.schedule else {}
+    try:
+        method = make_method(ns.method, **options)
+    except (UnknownMethodError, ValueError) as exc:
+        raise UsageError(f"--method {ns.method}: {exc}") from None
+    try:
+        result = run_episode(scenario, cfg, method, seed=ns.seed)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    out = Path(ns.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_steps(out / "steps.csv", result)
+    write_episodes(out / "episodes.csv", [result.summary])
+    if result.decisions:
+        write_decisions(out / "decisions.csv", result)
+    (out / "config.yaml").write_text(dump_yaml(resolve_config(cfg, scenario)))
+    (out / "scenario.yaml").write_text(dump_yaml(scenario))
+    s = result.summary
+    print(f"{s['scenario']} d_gap={s['d_gap']} method={s['method']} seed={s['seed']}: "
+          f"collided={s['collided']} reward_traj={s['reward_traj']:.2f} "
+          f"warnings={s['n_text']}/{s['n_voice']}/{s['n_alarm']}/{s['n_takeover']} "
+          f"(text/voice/alarm/takeover) -> {out}")
+    return 0
+
+
 def _cmd_config(ns: argparse.Namespace) -> int:
     cfg = load_config(ns.config, _overrides(ns.set))
     sys.stdout.write(dump_yaml(cfg))
@@ -36,6 +86,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a configuration value by dotted path (repeatable)")
     p.set_defaults(func=_cmd_config)
+
+    p = sub.add_parser("run", help="run one closed-loop episode in SUMO")
+    p.add_argument("scenario", metavar="SCENARIO_YAML")
+    p.add_argument("--method", required=True, help="warning method (none, schedule, ...)")
+    p.add_argument("--gap", type=float, help="d_gap in m (default: the scenario's)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--config", help="configuration YAML (default: the built-in defaults)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override by dotted path; scenario.* paths go to the scenario")
+    p.add_argument("--schedule", help="for --method schedule: TIME:WARNING[,TIME:WARNING...]")
+    p.set_defaults(func=_cmd_run)
     return parser
 
 
@@ -48,6 +110,13 @@ def main(args: Sequence[str] | None = None) -> int:
     except (ConfigError, UsageError) as exc:
         print(f"warnsim: error: {exc}", file=sys.stderr)
         return 2
+    except Exception as exc:
+        from warnsim.sumo_world import SumoError
+
+        if isinstance(exc, SumoError):
+            print(f"warnsim: SUMO error: {exc}", file=sys.stderr)
+            return 1
+        raise
 
 
 if __name__ == "__main__":

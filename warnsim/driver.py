@@ -8,12 +8,13 @@ samples noise and transitions from its own random streams.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from warnsim.config import Config, IdmParams
-from warnsim.idm import idm_accel
+from warnsim.idm import idm_accel, idm_accel_scalar
 from warnsim.modes import BLIND, SAFE, Mode, ModeSpace
 from warnsim.transition import TransitionModel
 from warnsim.warning import WarningLevel
@@ -69,6 +70,17 @@ class DriverModel:
         means = np.stack([safe, blind, brake], axis=-1)
         return self.clip(means, v[..., None] if v.ndim else v)
 
+    def behaviour_means_scalar(self, v: float, gap: float, v_lead: float
+                               ) -> tuple[float, float, float]:
+        """:meth:`behaviour_means` for one scene, in plain floats (the closed loop's hot path)."""
+        v0 = self.idm.v0
+        safe = idm_accel_scalar(v, v_lead, gap, self.idm, v0)  # type: ignore[arg-type]
+        blind = idm_accel_scalar(v, v, math.inf, self.idm, v0)  # type: ignore[arg-type]
+        lo = max(-self.decel_max, -v / self.step_length)
+        hi = self.accel_max
+        return (min(max(safe, lo), hi), min(max(blind, lo), hi),
+                min(max(self.a_decelerate, lo), hi))
+
     def mode_means(self, space: ModeSpace, v: np.ndarray | float, gap: np.ndarray | float,
                    v_lead: np.ndarray | float) -> np.ndarray:
         """Action mean of every mode of ``space``, shape ``(..., len(space))``."""
@@ -106,10 +118,10 @@ class GroundTruthDriver:
         rng_pop, rng_rest = rng.spawn(2)
         T_D = cfg.driver.T_D.sample(rng_pop)
         T_R = cfg.driver.T_R.sample(rng_pop)
-        space = ModeSpace(seconds_to_steps(T_D, model.step_length),
-                          seconds_to_steps(T_R, model.step_length))
+        space = ModeSpace.cached(seconds_to_steps(T_D, model.step_length),
+                                 seconds_to_steps(T_R, model.step_length))
         mode = BLIND if cfg.driver.initial_mode.value == "blind" else SAFE
-        driver = cls(model, TransitionModel(cfg.transition, space), mode,
+        driver = cls(model, TransitionModel.cached(cfg.transition, space), mode,
                      cfg.driver.action_noise_sigma, rng_rest)
         driver.T_D, driver.T_R = T_D, T_R
         return driver
@@ -122,9 +134,10 @@ class GroundTruthDriver:
 
     def act(self, v: float, gap: float, v_lead: float) -> float:
         """This step's acceleration (m/s^2): the mode's mean plus noise, clipped."""
-        mean = self.model.behaviour_means(v, gap, v_lead)[int(self.mode.behaviour)]
+        m = self.model
+        mean = m.behaviour_means_scalar(v, gap, v_lead)[int(self.mode.behaviour)]
         noisy = mean + self.noise_sigma * float(self._rng_noise.standard_normal())
-        return float(self.model.clip(np.asarray(noisy), np.asarray(v)))
+        return min(max(noisy, -m.decel_max, -v / m.step_length), m.accel_max)
 
     def advance(self) -> None:
         """Let the mode's clock run one step."""

@@ -49,8 +49,9 @@ class BeliefFilter:
     @classmethod
     def from_config(cls, cfg: Config, model: DriverModel, space: ModeSpace) -> BeliefFilter:
         b = cfg.estimator.initial_belief
-        return cls(model, TransitionModel(cfg.transition, space), cfg.driver.likelihood_sigma,
-                   {"blind": b.blind, "safe": b.safe}, cfg.estimator.outlier_weight)
+        return cls(model, TransitionModel.cached(cfg.transition, space),
+                   cfg.driver.likelihood_sigma, {"blind": b.blind, "safe": b.safe},
+                   cfg.estimator.outlier_weight)
 
     def predict(self, warning: WarningLevel) -> None:
         """Eq. 6: ``b^-(pi) = sum_pi' T(pi', w) b(pi')``."""
@@ -58,7 +59,8 @@ class BeliefFilter:
 
     def log_likelihood(self, v: float, gap: float, v_lead: float, a_obs: float) -> np.ndarray:
         """Log of the (outlier-mixed) likelihood of ``a_obs`` under every mode."""
-        means = self.model.mode_means(self.space, v, gap, v_lead)
+        means3 = np.asarray(self.model.behaviour_means_scalar(v, gap, v_lead))
+        means = means3[self.space.behaviour]
         gauss = gaussian_loglik(a_obs, means, self.sigma) + self._log_keep
         return np.logaddexp(gauss, self._log_outlier)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from warnsim.config import IdmParams
@@ -31,3 +33,12 @@ def idm_accel(v: np.ndarray | float, v_lead: np.ndarray | float, gap: np.ndarray
         interaction = np.where(np.isinf(gap), 0.0,
                                (s_star / np.maximum(gap, GAP_EPS_M)) ** 2)
     return p.a * (free - interaction)
+
+
+def idm_accel_scalar(v: float, v_lead: float, gap: float, p: IdmParams, v0: float) -> float:
+    """:func:`idm_accel` for one vehicle in plain floats (no numpy overhead per call)."""
+    free = 1.0 - (v / v0) ** p.delta
+    if math.isinf(gap):
+        return p.a * free
+    s_star = p.s0 + max(0.0, v * p.T + v * (v - v_lead) / (2.0 * math.sqrt(p.a * p.b)))
+    return p.a * (free - (s_star / max(gap, GAP_EPS_M)) ** 2)

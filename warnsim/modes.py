@@ -16,6 +16,7 @@ for exactly 10 steps; a clock of 0 is never stored (it resolves to the target at
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 from enum import IntEnum
@@ -160,6 +161,12 @@ class ModeSpace:
         self.advance = np.array(
             [self.index[m.advance(T_R_steps)] for m in self.modes], dtype=np.intp
         )
+
+    @staticmethod
+    @functools.cache
+    def cached(T_D_steps: int, T_R_steps: int) -> ModeSpace:
+        """A shared instance (mode spaces are immutable once built)."""
+        return ModeSpace(T_D_steps, T_R_steps)
 
     def __len__(self) -> int:
         return len(self.modes)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from warnsim.config import TransitionTable
@@ -30,6 +32,12 @@ class TransitionModel:
         self._cumulative = np.cumsum(self.matrices, axis=-1)
         # the last outcome with positive probability, where rounding leaves cdf[-1] < u
         self._last = n - 1 - np.argmax(self.matrices[..., ::-1] > 0.0, axis=-1)
+
+    @staticmethod
+    @functools.lru_cache(maxsize=64)
+    def cached(table: TransitionTable, space: ModeSpace) -> TransitionModel:
+        """A shared instance per (table, space); treat its arrays as read-only."""
+        return TransitionModel(table, space)
 
     def _target(self, mode: Mode, target: str) -> Mode:
         if target == "UNCHANGED":

@@ -1,0 +1,163 @@
+"""One closed-loop episode: SUMO world, ground-truth driver, estimator, warning method.
+
+Per simulation step k (t = k * step_length), on the scene at t:
+
+1. at a decision instant (every ``planner.dt``): the method decides a warning on the belief
+   so far; the ground-truth driver samples its new mode from T(mode, w) and the estimator
+   makes its prediction step with w;
+2. the ground-truth driver acts: its mode's action mean plus noise, clipped;
+3. the ego's next speed ``max(0, v + a dt)`` is set in SUMO, which steps every vehicle;
+4. the estimator corrects with the acceleration SUMO really applied and runs its clocks; the
+   driver's clocks run too; the step's reward is ``R_traj(v_k, a_k)``.
+
+The episode ends at its duration or after the first step in which SUMO reports a collision
+of the ego; that step's reward is included (it started before the contact).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from warnsim.config import Config, ConfigError
+from warnsim.driver import DriverModel, GroundTruthDriver, seconds_to_steps
+from warnsim.estimator import BeliefFilter
+from warnsim.methods import EpisodeContext, Observation, WarningMethod
+from warnsim.modes import ModeSpace
+from warnsim.rewards import trajectory_reward
+from warnsim.scenario import Scenario
+from warnsim.scene import time_to_collision
+from warnsim.sumo_world import SumoWorld
+from warnsim.warning import WarningLevel
+
+EPISODE_COLUMNS = (
+    "scenario", "method", "d_gap", "seed", "collided", "collision_time", "reward_traj",
+    "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover", "min_gap", "min_ttc",
+    "max_decel", "first_warning_time",
+)
+STEP_COLUMNS = ("t", "ego_s", "ego_v", "ego_a", "leader_id", "gap", "rel_speed", "ttc",
+                "true_mode", "warning")
+
+
+def resolve_config(cfg: Config, scenario: Scenario) -> Config:
+    """Fill the values a configuration defers to the scenario (``v_desire``, ``idm.v0``)."""
+    v_desire = cfg.reward.v_desire if cfg.reward.v_desire is not None else scenario.ego.speed
+    v0 = cfg.idm.v0 if cfg.idm.v0 is not None else v_desire
+    return dataclasses.replace(
+        cfg, reward=dataclasses.replace(cfg.reward, v_desire=v_desire),
+        idm=dataclasses.replace(cfg.idm, v0=v0))
+
+
+def decision_steps(cfg: Config, scenario: Scenario) -> int:
+    n = cfg.planner.dt / scenario.step_length
+    if abs(n - round(n)) > 1e-9 or round(n) < 1:
+        raise ConfigError("config", "planner.dt", f"must be a whole multiple of the scenario's "
+                          f"step_length ({scenario.step_length} s), got {cfg.planner.dt}")
+    return round(n)
+
+
+@dataclass
+class EpisodeResult:
+    """The episode's summary row, its per-step rows and its decision log."""
+
+    summary: dict[str, Any]
+    steps: list[dict[str, Any]] = field(default_factory=list)
+    belief_labels: tuple[str, ...] = ()
+    decisions: list[dict[str, Any]] = field(default_factory=list)
+    wall_time_s: float = 0.0
+
+
+def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed: int,
+                d_gap: float | None = None, record_steps: bool = True) -> EpisodeResult:
+    """Run one closed-loop episode in SUMO; deterministic given ``seed``."""
+    wall0 = time.perf_counter()
+    if d_gap is not None:
+        scenario = scenario.with_gap(d_gap)
+    cfg = resolve_config(cfg, scenario)
+    dt = scenario.step_length
+    every = decision_steps(cfg, scenario)
+    model = DriverModel.from_config(cfg, cfg.reward.v_desire, dt)  # type: ignore[arg-type]
+    rng = np.random.default_rng(np.random.SeedSequence(seed))
+    driver = GroundTruthDriver.from_config(cfg, model, rng)
+    nominal = ModeSpace.cached(seconds_to_steps(cfg.driver.T_D.nominal, dt),
+                               seconds_to_steps(cfg.driver.T_R.nominal, dt))
+    belief = BeliefFilter.from_config(cfg, model, nominal)
+    method.reset(EpisodeContext(cfg, scenario, model, dt, every))
+    costs = cfg.reward.warning_cost
+    rp = cfg.reward
+
+    steps: list[dict[str, Any]] = []
+    decisions: list[dict[str, Any]] = []
+    counts = dict.fromkeys(WarningLevel, 0)
+    reward = warning_cost = 0.0
+    min_gap = min_ttc = math.inf
+    max_decel = 0.0
+    first_warning = math.nan
+    collision_time = math.nan
+
+    with SumoWorld(scenario, seed) as world:
+        scene = world.reset()
+        for k in range(scenario.n_steps):
+            t = round(k * dt, 9)
+            li, gap, v_lead = scene.leader()
+            ttc = time_to_collision(gap, scene.ego_v, v_lead)
+            min_gap, min_ttc = min(min_gap, gap), min(min_ttc, ttc)
+            warning = WarningLevel.none
+            decided = k % every == 0
+            if decided:
+                obs = Observation(t, scene, li, gap, v_lead, ttc, driver.mode)
+                w0 = time.perf_counter()
+                warning = WarningLevel(method.decide(obs, belief))
+                wall = time.perf_counter() - w0
+                log = method.last_decision()
+                if log is not None:
+                    decisions.append({"t": t, **log, "chosen": warning.name,
+                                      "wall_ms": wall * 1e3})
+                driver.warn(warning)
+                belief.predict(warning)
+                if warning is not WarningLevel.none:
+                    counts[warning] += 1
+                    warning_cost += costs.of(warning.name)
+                    if math.isnan(first_warning):
+                        first_warning = t
+            v = scene.ego_v
+            a = driver.act(v, gap, v_lead)
+            v_next = max(0.0, v + a * dt)
+            if record_steps:
+                steps.append({
+                    "t": t, "ego_s": scene.ego_s, "ego_v": v, "leader_id": scene.ids[li]
+                    if li >= 0 else "", "gap": gap, "rel_speed": v - v_lead if li >= 0 else
+                    math.nan, "ttc": ttc, "true_mode": driver.mode.label,
+                    "warning": warning.name if decided else "", "belief": belief.belief.copy(),
+                })
+            scene = world.advance(v_next)
+            a_applied = (scene.ego_v - v) / dt
+            if record_steps:
+                steps[-1]["ego_a"] = a_applied
+            belief.observe_step(v, gap, v_lead, a_applied)
+            driver.advance()
+            reward += float(trajectory_reward(v, a_applied, rp))
+            max_decel = max(max_decel, -a_applied)
+            if world.ego_collided:
+                collision_time = round((k + 1) * dt, 9)
+                break
+        li, gap, v_lead = scene.leader()
+        min_gap = min(min_gap, gap)
+        min_ttc = min(min_ttc, time_to_collision(gap, scene.ego_v, v_lead))
+
+    summary = {
+        "scenario": scenario.name, "method": method.name, "d_gap": scenario.dangerous.d_gap,
+        "seed": seed, "collided": int(not math.isnan(collision_time)),
+        "collision_time": collision_time, "reward_traj": reward, "warning_cost": warning_cost,
+        "n_text": counts[WarningLevel.text], "n_voice": counts[WarningLevel.voice],
+        "n_alarm": counts[WarningLevel.alarm], "n_takeover": counts[WarningLevel.takeover],
+        "min_gap": min_gap, "min_ttc": min_ttc, "max_decel": max_decel,
+        "first_warning_time": first_warning,
+    }
+    return EpisodeResult(summary, steps, nominal.labels, decisions,
+                         time.perf_counter() - wall0)

@@ -1,0 +1,32 @@
+"""Warning methods by name. ``make_method`` is the one way the CLI and sweeps build them."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from warnsim.methods.base import EpisodeContext, Observation, WarningMethod
+from warnsim.methods.simple import NoWarning, Schedule
+
+Factory = Callable[..., WarningMethod]
+
+METHODS: dict[str, Factory] = {
+    "none": lambda **_: NoWarning(),
+    "schedule": lambda schedule="", **_: Schedule(
+        Schedule.parse(schedule) if isinstance(schedule, str) else list(schedule)),
+}
+
+
+class UnknownMethodError(ValueError):
+    pass
+
+
+def make_method(name: str, **options: Any) -> WarningMethod:
+    """A fresh method instance; an unknown name is an error listing the known ones."""
+    if name not in METHODS:
+        raise UnknownMethodError(f"unknown method {name!r}; available: {', '.join(METHODS)}")
+    return METHODS[name](**options)
+
+
+__all__ = ["METHODS", "EpisodeContext", "Observation", "UnknownMethodError", "WarningMethod",
+           "make_method"]

@@ -1,0 +1,62 @@
+"""The interface every warning method implements."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from warnsim.config import Config
+from warnsim.driver import DriverModel
+from warnsim.estimator import BeliefFilter
+from warnsim.modes import Mode
+from warnsim.scenario import Scenario
+from warnsim.scene import Scene
+from warnsim.warning import WarningLevel
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What a warning method sees at a decision instant.
+
+    ``true_mode`` is the ground-truth driver's mode: only methods with ``oracle = True``
+    (upper bounds such as ``mdp_true``) may read it.
+    """
+
+    t: float
+    scene: Scene
+    leader_index: int
+    gap: float
+    v_lead: float
+    ttc: float
+    true_mode: Mode
+
+
+@dataclass(frozen=True)
+class EpisodeContext:
+    """Everything fixed for one episode, handed to :meth:`WarningMethod.reset`."""
+
+    cfg: Config
+    scenario: Scenario
+    model: DriverModel
+    step_length: float
+    decision_steps: int
+    extras: dict[str, Any] = field(default_factory=dict)
+
+
+class WarningMethod(ABC):
+    """Decides a warning every planner ``dt``; one instance serves one episode at a time."""
+
+    name: ClassVar[str]
+    oracle: ClassVar[bool] = False
+
+    def reset(self, ctx: EpisodeContext) -> None:  # noqa: B027 - optional hook
+        """Called once before an episode's first decision."""
+
+    @abstractmethod
+    def decide(self, obs: Observation, belief: BeliefFilter) -> WarningLevel:
+        """The warning to issue now (``WarningLevel.none`` for none)."""
+
+    def last_decision(self) -> dict[str, Any] | None:
+        """Details of the last decision for ``decisions.csv``, or ``None`` if it logs none."""
+        return None

@@ -1,0 +1,64 @@
+"""What the ego's sensors see at one instant, and who is in its path. Pure numpy, no SUMO."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Scene:
+    """The road at one instant. The ego is apart; the others are arrays in a fixed order.
+
+    ``s`` are front-bumper positions along the road (m), ``y`` lateral positions of the
+    vehicle's centre line (m, the road's coordinate), ``lane`` lane indices (a vehicle that
+    is changing lanes switches index half-way).
+    """
+
+    t: float
+    ego_s: float
+    ego_v: float
+    ego_a: float
+    ego_y: float
+    ego_lane: int
+    ego_length: float
+    ego_lane_y: float
+    lane_width: float
+    ids: tuple[str, ...]
+    s: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    y: np.ndarray
+    lane: np.ndarray
+    length: np.ndarray
+    width: np.ndarray
+
+    def in_path(self) -> np.ndarray:
+        """Mask of the others that overlap the ego's lane laterally and are ahead of it.
+
+        A vehicle overlaps the lane when any part of its body is inside the lane's band; a
+        cutting-in vehicle is therefore in the path from the moment its near edge crosses the
+        lane line, before SUMO switches its lane index.
+        """
+        overlap = np.abs(self.y - self.ego_lane_y) < 0.5 * (self.lane_width + self.width)
+        return overlap & (self.s > self.ego_s)
+
+    def leader(self) -> tuple[int, float, float]:
+        """(index into the others or -1, bumper gap m, leader speed m/s) of the nearest
+        vehicle in the ego's path; ``(-1, inf, nan)`` when the path is free."""
+        mask = self.in_path()
+        if not mask.any():
+            return -1, math.inf, math.nan
+        gaps = np.where(mask, self.s - self.length - self.ego_s, np.inf)
+        i = int(np.argmin(gaps))
+        return i, float(gaps[i]), float(self.v[i])
+
+
+def time_to_collision(gap: float, v_ego: float, v_lead: float) -> float:
+    """Gap over closing speed (s); infinite when not closing or with no leader."""
+    closing = v_ego - v_lead
+    if not math.isfinite(gap) or not closing > 0.0:
+        return math.inf
+    return max(gap, 0.0) / closing

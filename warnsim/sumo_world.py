@@ -1,0 +1,251 @@
+"""The SUMO adapter: the only module of warnsim that imports libsumo.
+
+SUMO is the world. It is started with:
+
+- ``--step-method.ballistic true``: the ego's position advances by ``(v + v') / 2 * dt``,
+  exactly as :func:`warnsim.dynamics.step` predicts;
+- ``--collision.action warn --collision.mingap-factor 0``: only physical contact counts as a
+  collision, and collided vehicles stay where they are (the episode ends at the first one);
+- ``--time-to-teleport -1``: no vehicle is ever teleported away;
+- ``--lanechange.duration D`` for a cut-in of duration D: a continuous lateral movement;
+- ``--seed``: from the episode's seed, so SUMO's own randomness (none by default: every
+  vehicle type has ``speedDev 0``) is reproducible too.
+
+Every vehicle is written into a per-episode additional file with ``insertionChecks="none"``,
+so it is inserted at its exact position and speed even when that is unsafe. The ego has speed
+mode 0 and lane-change mode 0: its speed is set every step and followed exactly. The dangerous
+vehicle is scripted the same way; background vehicles drive with SUMO's IDM, lane changes off.
+
+libsumo runs one simulation per process and is not thread-safe (eclipse-sumo/sumo #7694,
+#12475): a process holds at most one open :class:`SumoWorld`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+from xml.etree import ElementTree
+from xml.sax.saxutils import quoteattr
+
+import libsumo
+import numpy as np
+
+from warnsim.scenario import Scenario, VehicleType
+from warnsim.scene import Scene
+
+EGO = "ego"
+DANGEROUS = "dangerous"
+_VARS = (libsumo.constants.VAR_POSITION, libsumo.constants.VAR_SPEED,
+         libsumo.constants.VAR_ACCELERATION, libsumo.constants.VAR_LANE_INDEX)
+
+_open_world: SumoWorld | None = None
+
+
+class SumoError(RuntimeError):
+    """SUMO could not start or refused a scenario; the message says which file and why."""
+
+
+def _vtype_xml(vid: str, t: VehicleType, max_speed: float) -> str:
+    return (f'    <vType id={quoteattr(vid)} length="{t.length!r}" width="{t.width!r}" '
+            f'minGap="{t.min_gap!r}" accel="{t.accel!r}" decel="{t.decel!r}" '
+            f'emergencyDecel="{t.emergency_decel!r}" tau="{t.tau!r}" carFollowModel="IDM" '
+            f'delta="{t.delta!r}" maxSpeed="{max_speed!r}" speedFactor="1" speedDev="0"/>\n')
+
+
+def _vehicle_xml(vid: str, vtype: str, lane: int, pos: float, speed: float) -> str:
+    return (f'    <vehicle id={quoteattr(vid)} type={quoteattr(vtype)} route="road" depart="0" '
+            f'departLane="{lane}" departPos="{pos!r}" departSpeed="{speed!r}" '
+            f'insertionChecks="none"/>\n')
+
+
+def initial_positions(sc: Scenario) -> dict[str, tuple[str, VehicleType, int, float, float,
+                                                        float]]:
+    """id -> (vtype id, type, lane, front x at t = 0, speed, desired speed)."""
+    ego_t = sc.vehicle_types[sc.ego.vtype]
+    d = sc.dangerous
+    d_t = sc.vehicle_types[d.vtype]
+    # d_gap holds when the manoeuvre starts, both vehicles at their initial speeds until then
+    d_front = (sc.ego.position + d.d_gap + d_t.length
+               - (d.speed - sc.ego.speed) * d.manoeuvre.start)
+    out = {
+        EGO: (sc.ego.vtype, ego_t, sc.ego.lane, sc.ego.position, sc.ego.speed, 50.0),
+        DANGEROUS: (d.vtype, d_t, d.lane, d_front, d.speed, 50.0),
+    }
+    for b in sc.background.vehicles:
+        out[b.id] = (b.vtype, sc.vehicle_types[b.vtype], b.lane, sc.ego.position + b.offset,
+                     b.speed, b.desired_speed or b.speed)
+    return out
+
+
+class SumoWorld:
+    """One SUMO simulation of one scenario episode. Use as a context manager.
+
+    ``reset()`` starts SUMO and inserts every vehicle (the scene is then at t = 0);
+    ``advance(ego_speed)`` sets the ego's speed for the coming step, runs the dangerous
+    vehicle's script and steps SUMO once. ``close()`` always closes the simulation.
+    """
+
+    def __init__(self, scenario: Scenario, seed: int, workdir: str | os.PathLike | None = None
+                 ) -> None:
+        self.sc = scenario
+        self.seed = int(seed) % (2**31 - 1)
+        self.dt = scenario.step_length
+        self._tmp = None if workdir else tempfile.TemporaryDirectory(prefix="warnsim-")
+        self.workdir = Path(workdir) if workdir else Path(self._tmp.name)  # type: ignore[union-attr]
+        self.k = 0
+        self.started = False
+        self.collisions: list[tuple[str, str, str]] = []
+        self._lane_change_sent = False
+
+    # ------------------------------------------------------------------ lifecycle
+    def __enter__(self) -> SumoWorld:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _write_vehicles(self) -> Path:
+        init = initial_positions(self.sc)
+        lines = ['<?xml version="1.0" encoding="UTF-8"?>\n<routes>\n']
+        for vid, (_, t, _, _, _, vmax) in init.items():
+            lines.append(_vtype_xml(f"__{vid}", t, vmax))
+        for vid, (_, _, lane, pos, speed, _) in init.items():
+            if pos < 0.0:
+                raise SumoError(f"{self.sc.name}: vehicle {vid!r} would start at x = {pos:.2f} m, "
+                                "before the road begins; move the ego forward (ego.position)")
+            lines.append(_vehicle_xml(vid, f"__{vid}", lane, pos, speed))
+        lines.append("</routes>\n")
+        path = self.workdir / "vehicles.rou.xml"
+        path.write_text("".join(lines))
+        return path
+
+    def _cfg_route_files(self) -> list[str]:
+        """The sumocfg's own route files (they define the route), resolved to paths."""
+        cfg = self.sc.sumocfg_path
+        try:
+            root = ElementTree.parse(cfg).getroot()
+        except ElementTree.ParseError as exc:
+            raise SumoError(f"{cfg}: not a valid SUMO configuration: {exc}") from None
+        node = root.find("./input/route-files")
+        if node is None or not node.get("value"):
+            raise SumoError(f"{cfg}: input/route-files must name the file defining route 'road'")
+        files = [str(cfg.parent / f.strip()) for f in node.get("value", "").split(",")]
+        for f in files:
+            if not Path(f).is_file():
+                raise SumoError(f"{cfg}: route file {f} not found")
+        return files
+
+    def args(self, vehicles: Path) -> list[str]:
+        routes = ",".join([*self._cfg_route_files(), str(vehicles)])
+        args = ["sumo", "-c", str(self.sc.sumocfg_path), "--route-files", routes,
+                "--step-length", repr(self.dt), "--step-method.ballistic", "true",
+                "--collision.action", "warn", "--collision.mingap-factor", "0",
+                "--time-to-teleport", "-1", "--seed", str(self.seed),
+                "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true"]
+        m = self.sc.dangerous.manoeuvre
+        if m.type == "cut_in":
+            args += ["--lanechange.duration", repr(m.duration)]
+        return args
+
+    def reset(self) -> Scene:
+        global _open_world
+        if _open_world is not None and _open_world is not self:
+            raise SumoError("one SUMO simulation per process: close the other SumoWorld first")
+        vehicles = self._write_vehicles()
+        try:
+            libsumo.start(self.args(vehicles))
+        except libsumo.TraCIException as exc:
+            raise SumoError(f"SUMO refused {self.sc.sumocfg_path}: {exc}") from None
+        _open_world = self
+        self.started = True
+        libsumo.simulationStep()  # inserts every vehicle at its departPos: the scene at t = 0
+        ids = libsumo.vehicle.getIDList()
+        expected = set(initial_positions(self.sc))
+        if set(ids) != expected:
+            raise SumoError(f"{self.sc.name}: SUMO inserted {sorted(ids)}, expected "
+                            f"{sorted(expected)}")
+        for vid in ids:
+            libsumo.vehicle.subscribe(vid, _VARS)
+            if vid in (EGO, DANGEROUS):
+                libsumo.vehicle.setSpeedMode(vid, 0)
+            libsumo.vehicle.setLaneChangeMode(vid, 0)
+        edge = libsumo.vehicle.getRoadID(EGO)
+        self._lane_y = [libsumo.lane.getShape(f"{edge}_{i}")[0][1]
+                        for i in range(libsumo.edge.getLaneNumber(edge))]
+        self._ids = tuple(v for v in initial_positions(self.sc) if v != EGO)
+        types = {vid: t for vid, (_, t, *_rest) in initial_positions(self.sc).items()}
+        self._len = np.array([types[v].length for v in self._ids])
+        self._wid = np.array([types[v].width for v in self._ids])
+        self._ego_len = types[EGO].length
+        self.k = 0
+        self.collisions = []
+        self._lane_change_sent = False
+        self._v_dangerous = self.sc.dangerous.speed
+        return self.scene()
+
+    def close(self) -> None:
+        global _open_world
+        if self.started:
+            self.started = False
+            _open_world = None
+            libsumo.close()
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+    # ------------------------------------------------------------------ stepping
+    @property
+    def t(self) -> float:
+        return self.k * self.dt
+
+    def scene(self) -> Scene:
+        """Read every vehicle in one pass (subscriptions) into a :class:`Scene`."""
+        res = libsumo.vehicle.getAllSubscriptionResults()
+        pos, spd, acc, lane = _VARS
+        ego = res[EGO]
+        n = len(self._ids)
+        s, v, a, y, ln = (np.empty(n) for _ in range(5))
+        for i, vid in enumerate(self._ids):
+            r = res[vid]
+            s[i], y[i] = r[pos]
+            v[i], a[i], ln[i] = r[spd], r[acc], r[lane]
+        return Scene(t=self.t, ego_s=ego[pos][0], ego_v=ego[spd], ego_a=ego[acc],
+                     ego_y=ego[pos][1], ego_lane=int(ego[lane]), ego_length=self._ego_len,
+                     ego_lane_y=self._lane_y[int(ego[lane])], lane_width=self.sc.lane_width,
+                     ids=self._ids, s=s, v=v, a=a, y=y, lane=ln.astype(int), length=self._len,
+                     width=self._wid)
+
+    def _script_dangerous(self) -> None:
+        m = self.sc.dangerous.manoeuvre
+        started = self.t >= m.start - 1e-9
+        if m.type == "brake":
+            if started:
+                self._v_dangerous = max(m.target_speed, self._v_dangerous - m.decel * self.dt)  # type: ignore[arg-type,operator]
+        elif started and not self._lane_change_sent:
+            libsumo.vehicle.changeLane(DANGEROUS, self.sc.ego.lane, self.sc.duration + 1.0)
+            self._lane_change_sent = True
+        libsumo.vehicle.setSpeed(DANGEROUS, self._v_dangerous)
+
+    def advance(self, ego_speed: float) -> Scene:
+        """Set the ego's speed for the coming step (m/s), step SUMO, return the new scene."""
+        libsumo.vehicle.setSpeed(EGO, float(ego_speed))
+        self._script_dangerous()
+        libsumo.simulationStep()
+        self.k += 1
+        for c in libsumo.simulation.getCollisions():
+            if EGO in (c.collider, c.victim):
+                self.collisions.append((c.collider, c.victim, c.type))
+        return self.scene()
+
+    @property
+    def ego_collided(self) -> bool:
+        return bool(self.collisions)
+
+
+def sumo_version() -> str:
+    return str(libsumo.getVersion()[1]) if hasattr(libsumo, "getVersion") else "unknown"
+
+
+__all__ = ["DANGEROUS", "EGO", "SumoError", "SumoWorld", "initial_positions", "math"]
