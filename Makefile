@@ -13,8 +13,12 @@ $(VENV)/.installed: pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $@
 
+# The main job. Until the paper's sweep exists, the most complete thing: closed-loop episodes
+# of both scenarios at the paper's middle gap, an unwarned BLIND driver and a take-over.
 run: setup
-	$(BIN)/warnsim config > /dev/null && echo "configuration OK"
+	$(BIN)/warnsim run sumo_scenarios/hard_brake/scenario.yaml --method none --gap 13.5 --seed 0 --out results/episode/hard_brake_none
+	$(BIN)/warnsim run sumo_scenarios/hard_brake/scenario.yaml --method schedule --schedule 0:takeover --gap 13.5 --seed 0 --out results/episode/hard_brake_takeover
+	$(BIN)/warnsim run sumo_scenarios/cut_in/scenario.yaml --method none --gap 13.5 --seed 0 --out results/episode/cut_in_none
 
 lint: setup
 	$(BIN)/ruff check .

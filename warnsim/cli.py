@@ -71,6 +71,12 @@ def _cmd_run(ns: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench(ns: argparse.Namespace) -> int:
+    from warnsim.bench import run
+
+    return run(ns.what, ns.json, ns.n)
+
+
 def _cmd_config(ns: argparse.Namespace) -> int:
     cfg = load_config(ns.config, _overrides(ns.set))
     sys.stdout.write(dump_yaml(cfg))
@@ -98,6 +104,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override by dotted path; scenario.* paths go to the scenario")
     p.add_argument("--schedule", help="for --method schedule: TIME:WARNING[,TIME:WARNING...]")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("bench", help="benchmarks that print figures")
+    p.add_argument("what", choices=["episode"])
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.add_argument("-n", type=int, help="repetitions (default: the benchmark's own)")
+    p.set_defaults(func=_cmd_bench)
     return parser
 
 

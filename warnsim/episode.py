@@ -5,7 +5,8 @@ Per simulation step k (t = k * step_length), on the scene at t:
 1. at a decision instant (every ``planner.dt``): the method decides a warning on the belief
    so far; the ground-truth driver samples its new mode from T(mode, w) and the estimator
    makes its prediction step with w;
-2. the ground-truth driver acts: its mode's action mean plus noise, clipped;
+2. the ground-truth driver acts: its mode's action mean plus noise, clipped to the vehicle
+   limits and to what the speed floor allows (``ego_a`` in ``steps.csv``);
 3. the ego's next speed ``max(0, v + a dt)`` is set in SUMO, which steps every vehicle;
 4. the estimator corrects with the acceleration SUMO really applied and runs its clocks; the
    driver's clocks run too; the step's reward is ``R_traj(v_k, a_k)``.
@@ -130,15 +131,13 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             v_next = max(0.0, v + a * dt)
             if record_steps:
                 steps.append({
-                    "t": t, "ego_s": scene.ego_s, "ego_v": v, "leader_id": scene.ids[li]
+                    "t": t, "ego_s": scene.ego_s, "ego_v": v, "ego_a": a, "leader_id": scene.ids[li]
                     if li >= 0 else "", "gap": gap, "rel_speed": v - v_lead if li >= 0 else
                     math.nan, "ttc": ttc, "true_mode": driver.mode.label,
                     "warning": warning.name if decided else "", "belief": belief.belief.copy(),
                 })
             scene = world.advance(v_next)
-            a_applied = (scene.ego_v - v) / dt
-            if record_steps:
-                steps[-1]["ego_a"] = a_applied
+            a_applied = (scene.ego_v - v) / dt  # as SUMO measured it: what the sensors see
             belief.observe_step(v, gap, v_lead, a_applied)
             driver.advance()
             reward += float(trajectory_reward(v, a_applied, rp))
