@@ -7,14 +7,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+EGO = "ego"
+DANGEROUS = "dangerous"
+"""Vehicle ids of the ego and the scenario's active dangerous vehicle."""
+
 
 @dataclass(frozen=True)
 class Scene:
     """The road at one instant. The ego is apart; the others are arrays in a fixed order.
 
     ``s`` are front-bumper positions along the road (m), ``y`` lateral positions of the
-    vehicle's centre line (m, the road's coordinate), ``lane`` lane indices (a vehicle that
-    is changing lanes switches index half-way).
+    vehicle's centre line (m, the road's coordinate), ``vy`` lateral speeds (m/s), ``lane``
+    lane indices (a vehicle that is changing lanes switches index half-way); ``lane_ys`` are
+    the lane centres of the road, right to left.
     """
 
     t: float
@@ -31,9 +36,11 @@ class Scene:
     v: np.ndarray
     a: np.ndarray
     y: np.ndarray
+    vy: np.ndarray
     lane: np.ndarray
     length: np.ndarray
     width: np.ndarray
+    lane_ys: tuple[float, ...] = ()
 
     def in_path(self) -> np.ndarray:
         """Mask of the others that overlap the ego's lane laterally and are ahead of it.

@@ -22,7 +22,6 @@ libsumo runs one simulation per process and is not thread-safe (eclipse-sumo/sum
 
 from __future__ import annotations
 
-import math
 import os
 import tempfile
 from pathlib import Path
@@ -33,12 +32,11 @@ import libsumo
 import numpy as np
 
 from warnsim.scenario import Scenario, VehicleType
-from warnsim.scene import Scene
+from warnsim.scene import DANGEROUS, EGO, Scene
 
-EGO = "ego"
-DANGEROUS = "dangerous"
 _VARS = (libsumo.constants.VAR_POSITION, libsumo.constants.VAR_SPEED,
-         libsumo.constants.VAR_ACCELERATION, libsumo.constants.VAR_LANE_INDEX)
+         libsumo.constants.VAR_ACCELERATION, libsumo.constants.VAR_LANE_INDEX,
+         libsumo.constants.VAR_SPEED_LAT)
 
 _open_world: SumoWorld | None = None
 
@@ -174,6 +172,7 @@ class SumoWorld:
         edge = libsumo.vehicle.getRoadID(EGO)
         self._lane_y = [libsumo.lane.getShape(f"{edge}_{i}")[0][1]
                         for i in range(libsumo.edge.getLaneNumber(edge))]
+        self._lane_ys = tuple(self._lane_y)
         self._ids = tuple(v for v in initial_positions(self.sc) if v != EGO)
         types = {vid: t for vid, (_, t, *_rest) in initial_positions(self.sc).items()}
         self._len = np.array([types[v].length for v in self._ids])
@@ -203,19 +202,19 @@ class SumoWorld:
     def scene(self) -> Scene:
         """Read every vehicle in one pass (subscriptions) into a :class:`Scene`."""
         res = libsumo.vehicle.getAllSubscriptionResults()
-        pos, spd, acc, lane = _VARS
+        pos, spd, acc, lane, lat = _VARS
         ego = res[EGO]
         n = len(self._ids)
-        s, v, a, y, ln = (np.empty(n) for _ in range(5))
+        s, v, a, y, vy, ln = (np.empty(n) for _ in range(6))
         for i, vid in enumerate(self._ids):
             r = res[vid]
             s[i], y[i] = r[pos]
-            v[i], a[i], ln[i] = r[spd], r[acc], r[lane]
+            v[i], a[i], ln[i], vy[i] = r[spd], r[acc], r[lane], r[lat]
         return Scene(t=self.t, ego_s=ego[pos][0], ego_v=ego[spd], ego_a=ego[acc],
                      ego_y=ego[pos][1], ego_lane=int(ego[lane]), ego_length=self._ego_len,
                      ego_lane_y=self._lane_y[int(ego[lane])], lane_width=self.sc.lane_width,
-                     ids=self._ids, s=s, v=v, a=a, y=y, lane=ln.astype(int), length=self._len,
-                     width=self._wid)
+                     ids=self._ids, s=s, v=v, a=a, y=y, vy=vy, lane=ln.astype(int),
+                     length=self._len, width=self._wid, lane_ys=self._lane_ys)
 
     def _script_dangerous(self) -> None:
         m = self.sc.dangerous.manoeuvre
@@ -248,4 +247,4 @@ def sumo_version() -> str:
     return str(libsumo.getVersion()[1]) if hasattr(libsumo, "getVersion") else "unknown"
 
 
-__all__ = ["DANGEROUS", "EGO", "SumoError", "SumoWorld", "initial_positions", "math"]
+__all__ = ["DANGEROUS", "EGO", "SumoError", "SumoWorld", "initial_positions"]
