@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from warnsim._jit import njit
 from warnsim.config import IdmParams
 
 GAP_EPS_M = 0.01
@@ -35,10 +36,19 @@ def idm_accel(v: np.ndarray | float, v_lead: np.ndarray | float, gap: np.ndarray
     return p.a * (free - interaction)
 
 
+@njit
+def idm_scalar(v: float, v_lead: float, gap: float, v0: float, T: float, s0: float, a: float,
+               b: float, delta: float) -> float:
+    """:func:`idm_accel` for one vehicle in plain floats; compiled, and shared by the closed
+    loop and the searcher's kernels (an infinite ``gap`` is a free road)."""
+    free = 1.0 - (v / v0) ** delta
+    if math.isinf(gap):
+        return a * free
+    s_star = s0 + max(0.0, v * T + v * (v - v_lead) / (2.0 * math.sqrt(a * b)))
+    return a * (free - (s_star / max(gap, GAP_EPS_M)) ** 2)
+
+
 def idm_accel_scalar(v: float, v_lead: float, gap: float, p: IdmParams, v0: float) -> float:
     """:func:`idm_accel` for one vehicle in plain floats (no numpy overhead per call)."""
-    free = 1.0 - (v / v0) ** p.delta
-    if math.isinf(gap):
-        return p.a * free
-    s_star = p.s0 + max(0.0, v * p.T + v * (v - v_lead) / (2.0 * math.sqrt(p.a * p.b)))
-    return p.a * (free - (s_star / max(gap, GAP_EPS_M)) ** 2)
+    return idm_scalar(float(v), float(v_lead), float(gap), float(v0), p.T, p.s0, p.a, p.b,
+                      p.delta)

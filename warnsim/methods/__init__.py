@@ -6,6 +6,7 @@ from collections.abc import Callable
 from typing import Any
 
 from warnsim.methods.base import EpisodeContext, Observation, WarningMethod
+from warnsim.methods.planners import ApproximatePOMDP, EstimatedStateMDP, TrueStateMDP
 from warnsim.methods.simple import NoWarning, Schedule
 
 Factory = Callable[..., WarningMethod]
@@ -14,6 +15,9 @@ METHODS: dict[str, Factory] = {
     "none": lambda **_: NoWarning(),
     "schedule": lambda schedule="", **_: Schedule(
         Schedule.parse(schedule) if isinstance(schedule, str) else list(schedule)),
+    "mdp": lambda **_: EstimatedStateMDP(),
+    "pomdp": lambda **_: ApproximatePOMDP(),
+    "mdp_true": lambda **_: TrueStateMDP(),
 }
 
 

@@ -1,0 +1,141 @@
+"""A plain reference of the paper's searcher: loops, one branch at a time, written for clarity.
+
+It shares no code with the compiled kernels beyond the models it searches over (the
+vectorised numpy driver model, the integrator, the reward, the transition table, the
+prediction's own leader lookup), so agreement is evidence that the fast search computes
+eq. 10 on the tree of Fig. 4.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from warnsim import dynamics
+from warnsim.config import Config
+from warnsim.driver import DriverModel
+from warnsim.modes import Mode
+from warnsim.planner.prediction import Prediction
+from warnsim.rewards import trajectory_reward
+from warnsim.transition import TransitionModel
+from warnsim.warning import WarningLevel
+
+
+class ReferenceSearch:
+    def __init__(self, cfg: Config, model: DriverModel, transition: TransitionModel,
+                 every: int) -> None:
+        self.cfg = cfg
+        self.model = model
+        self.transition = transition
+        self.space = transition.space
+        self.every = every
+        self.H = cfg.planner.horizon
+        self.K = self.H * every
+        self.gamma = cfg.planner.discount
+        self.penalty = cfg.planner.collision_penalty
+        self.cost = {w: cfg.reward.warning_cost.of(w.name) for w in WarningLevel}
+
+    def branch(self, mode: Mode, x: float, v: float, k0: int, pred: Prediction):
+        """One branch without warnings from simulation step k0: its rewards per planner step,
+        its first contact step (or None) and its states (x, v) at every step from k0."""
+        rewards = [0.0] * self.H
+        states = [(x, v)]
+        contact = None
+        dt = self.model.step_length
+        for k in range(k0, self.K):
+            gap, v_lead = pred.leader_at(k, x)
+            with np.errstate(invalid="ignore"):
+                means = self.model.behaviour_means(v, gap, v_lead)
+            a = float(means[int(mode.behaviour)])
+            x_new, v_new, applied = (float(q) for q in dynamics.step(x, v, a, dt))
+            if contact is None:
+                rewards[k // self.every] += float(trajectory_reward(v, applied,
+                                                                    self.cfg.reward))
+            x, v = x_new, v_new
+            states.append((x, v))
+            mode = mode.advance(self.space.T_R_steps)
+            if contact is None and pred.leader_at(k + 1, x)[0] < 0.0:
+                contact = k
+        return rewards, contact, states
+
+    def returns_from(self, rewards, contact, t0: int) -> float:
+        g = sum(self.gamma ** (t - t0) * rewards[t] for t in range(t0, self.H))
+        if contact is not None:
+            g -= self.penalty * self.gamma ** (contact // self.every - t0)
+        return g
+
+    def tree(self, root: Mode, x0: float, v0: float, pred: Prediction):
+        """Spine, spine modes per planner step, and G(t, outcome) for every branch-off."""
+        spine_rew, spine_contact, states = self.branch(root, x0, v0, 0, pred)
+        modes = [root]
+        m = root
+        for _ in range(self.K):
+            m = m.advance(self.space.T_R_steps)
+            modes.append(m)
+        spine_modes = [modes[t * self.every] for t in range(self.H)]
+        rollouts = {}
+        for t, m_t in enumerate(spine_modes):
+            x, v = states[t * self.every]
+            for w in WarningLevel:
+                for outcome in self.transition.distribution(m_t, w):
+                    if outcome != m_t and (t, outcome) not in rollouts:
+                        rew, contact, _ = self.branch(outcome, x, v, t * self.every, pred)
+                        rollouts[(t, outcome)] = self.returns_from(rew, contact, t)
+        return spine_rew, spine_contact, spine_modes, rollouts
+
+    def alive(self, spine_contact, t: int) -> bool:
+        return spine_contact is None or spine_contact >= t * self.every
+
+    def q_values(self, root: Mode, x0: float, v0: float, pred: Prediction) -> np.ndarray:
+        spine_rew, contact, modes, rollouts = self.tree(root, x0, v0, pred)
+
+        def r_spine(t: int) -> float:
+            r = spine_rew[t]
+            if contact is not None and contact // self.every == t:
+                r -= self.penalty
+            return r
+
+        def q(t: int, w: WarningLevel) -> float:
+            total = self.cost[w]
+            for outcome, p in self.transition.distribution(modes[t], w).items():
+                if outcome == modes[t]:
+                    total += p * (r_spine(t) + self.gamma * value(t + 1))
+                else:
+                    total += p * rollouts[(t, outcome)]
+            return total
+
+        memo: dict[int, float] = {}
+
+        def value(t: int) -> float:
+            if t == self.H or not self.alive(contact, t):
+                return 0.0
+            if t not in memo:
+                memo[t] = max(q(t, w) for w in WarningLevel)
+            return memo[t]
+
+        if not self.alive(contact, 0):
+            return np.zeros(len(WarningLevel))
+        return np.array([q(0, w) for w in WarningLevel])
+
+    def exhaustive(self, root: Mode, x0: float, v0: float, pred: Prediction) -> np.ndarray:
+        """max over every warning sequence on the spine (5^H of them), grouped by w_0, of the
+        expected return under the same simplification (branch-offs warn no more)."""
+        spine_rew, contact, modes, rollouts = self.tree(root, x0, v0, pred)
+        best = np.full(len(WarningLevel), -math.inf)
+        for seq in itertools.product(list(WarningLevel), repeat=self.H):
+            reach, total = 1.0, 0.0
+            for t, w in enumerate(seq):
+                if not self.alive(contact, t):
+                    break
+                dist = self.transition.distribution(modes[t], w)
+                stay = dist.get(modes[t], 0.0)
+                r_t = spine_rew[t] - (self.penalty if contact is not None
+                                      and contact // self.every == t else 0.0)
+                step = self.cost[w] + stay * r_t + sum(
+                    p * rollouts[(t, o)] for o, p in dist.items() if o != modes[t])
+                total += self.gamma ** t * reach * step
+                reach *= stay
+            best[seq[0]] = max(best[seq[0]], total)
+        return best

@@ -1,0 +1,181 @@
+"""Compiled kernels of the warning searcher: every branch of a decision in one call.
+
+A branch is an ego trajectory under a fixed behaviour schedule (SAFE, BLIND or BRAKE at each
+simulation step) with no further warnings. Spines start at the decision instant; a rollout
+starts at a planner step from its spine's state there. Each simulation step uses the
+noise-free action mean of its behaviour, clipped as the driver model clips it, integrates as
+SUMO does (:mod:`warnsim.dynamics`), earns ``R_traj`` and is checked for contact with the
+predicted vehicles in the ego's path. A branch's rewards stop after its first contact (the
+contact step itself counts, as in an episode); the collision step is returned so that the
+caller charges the penalty once.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from warnsim._jit import njit
+from warnsim.idm import idm_scalar
+
+SAFE_B, BLIND_B, BRAKE_B = 0, 1, 2
+
+
+@njit
+def leader(front: np.ndarray, rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray, k: int,
+           x: float) -> tuple[float, float]:
+    gap = math.inf
+    v_lead = 0.0
+    for j in range(front.shape[1]):
+        if in_path[k, j] and front[k, j] > x:
+            g = rear[k, j] - x
+            if g < gap:
+                gap = g
+                v_lead = vp[k, j]
+    return gap, v_lead
+
+
+@njit
+def substep(x: float, v: float, behaviour: int, k: int, front: np.ndarray, rear: np.ndarray,
+            vp: np.ndarray, in_path: np.ndarray, params: np.ndarray
+            ) -> tuple[float, float, float, bool]:
+    """One simulation step of one branch: (x', v', reward, contact at the new state)."""
+    v0, T, s0, a_max_idm, b, delta = params[0], params[1], params[2], params[3], params[4], \
+        params[5]
+    a_dec, accel_max, decel_max, dt = params[6], params[7], params[8], params[9]
+    w_v, w_acc, v_des = params[10], params[11], params[12]
+    if behaviour == SAFE_B:
+        gap, v_lead = leader(front, rear, vp, in_path, k, x)
+        a = idm_scalar(v, v_lead, gap, v0, T, s0, a_max_idm, b, delta)
+    elif behaviour == BLIND_B:
+        a = idm_scalar(v, v, math.inf, v0, T, s0, a_max_idm, b, delta)
+    else:
+        a = a_dec
+    lo = max(-decel_max, -v / dt)
+    a = min(max(a, lo), accel_max)
+    v1 = max(v + a * dt, 0.0)
+    x1 = x + 0.5 * (v + v1) * dt
+    applied = (v1 - v) / dt
+    reward = -w_v * (v - v_des) ** 2 - w_acc * applied * applied
+    gap1, _ = leader(front, rear, vp, in_path, k + 1, x1)
+    return x1, v1, reward, gap1 < 0.0
+
+
+@njit
+def simulate_tree(x0: float, v0: float, spine_sched: np.ndarray, roll_root: np.ndarray,
+                  roll_step: np.ndarray, roll_sched: np.ndarray, front: np.ndarray,
+                  rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray, params: np.ndarray,
+                  every: int, horizon: int
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Rewards per planner step and first contact step of every spine and rollout.
+
+    ``spine_sched`` ``(R, K)``: behaviour of each spine at each step; ``roll_sched``
+    ``(B, K)``: each rollout's behaviours from its own start; rollout ``b`` starts at planner
+    step ``roll_step[b]`` from the state of spine ``roll_root[b]``. Returns
+    ``(spine_rew (R, H), spine_coll (R,), roll_rew (B, H), roll_coll (B,))`` where a contact
+    step ``c`` means contact at the state after simulation step ``c`` (-1: none).
+    """
+    n_roots, n_steps = spine_sched.shape
+    n_roll = roll_sched.shape[0]
+    xs = np.empty((n_roots, n_steps + 1))
+    vs = np.empty((n_roots, n_steps + 1))
+    spine_rew = np.zeros((n_roots, horizon))
+    spine_coll = np.full(n_roots, -1, dtype=np.int64)
+    for r in range(n_roots):
+        x = x0
+        v = v0
+        xs[r, 0] = x
+        vs[r, 0] = v
+        for k in range(n_steps):
+            x, v, rew, hit = substep(x, v, spine_sched[r, k], k, front, rear, vp, in_path,
+                                     params)
+            xs[r, k + 1] = x
+            vs[r, k + 1] = v
+            if spine_coll[r] < 0:
+                spine_rew[r, k // every] += rew
+                if hit:
+                    spine_coll[r] = k
+    roll_rew = np.zeros((n_roll, horizon))
+    roll_coll = np.full(n_roll, -1, dtype=np.int64)
+    for b in range(n_roll):
+        s0 = roll_step[b] * every
+        r = roll_root[b]
+        x = xs[r, s0]
+        v = vs[r, s0]
+        for k in range(s0, n_steps):
+            x, v, rew, hit = substep(x, v, roll_sched[b, k - s0], k, front, rear, vp, in_path,
+                                     params)
+            roll_rew[b, k // every] += rew
+            if hit:
+                roll_coll[b] = k
+                break
+    return spine_rew, spine_coll, roll_rew, roll_coll
+
+
+@njit
+def rollout_returns(roll_rew: np.ndarray, roll_coll: np.ndarray, roll_step: np.ndarray,
+                    every: int, gamma: float, penalty: float) -> np.ndarray:
+    """Discounted return of each rollout from its own start step, penalty included."""
+    n_roll, horizon = roll_rew.shape
+    out = np.zeros(n_roll)
+    for b in range(n_roll):
+        t0 = roll_step[b]
+        g = 0.0
+        disc = 1.0
+        for t in range(t0, horizon):
+            g += disc * roll_rew[b, t]
+            disc *= gamma
+        if roll_coll[b] >= 0:
+            g -= penalty * gamma ** (roll_coll[b] // every - t0)
+        out[b] = g
+    return out
+
+
+@njit
+def back_propagate(spine_rew: np.ndarray, spine_coll: np.ndarray, roll_root: np.ndarray,
+                   roll_step: np.ndarray, roll_prob: np.ndarray, returns: np.ndarray,
+                   stay_prob: np.ndarray, costs: np.ndarray, every: int, gamma: float,
+                   penalty: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. 10 backward along each spine (algorithm 3).
+
+    ``stay_prob`` ``(R, H, W)``: probability that warning ``w`` leaves the spine's mode
+    unchanged at step ``t``; ``roll_prob`` ``(B, W)``: probability of rollout ``b``'s outcome
+    under each warning at its step. Returns ``Q`` ``(R, W)`` at the root and the warning
+    sequence ``(R, H)`` that backward induction picks along each spine (ties: the less
+    severe warning). A spine node at or after the spine's contact has value 0.
+    """
+    n_roots, horizon = spine_rew.shape
+    n_w = costs.shape[0]
+    branch = np.zeros((n_roots, horizon, n_w))
+    for b in range(roll_root.shape[0]):
+        for w in range(n_w):
+            branch[roll_root[b], roll_step[b], w] += roll_prob[b, w] * returns[b]
+    q_root = np.zeros((n_roots, n_w))
+    seq = np.zeros((n_roots, horizon), dtype=np.int64)
+    for r in range(n_roots):
+        value = 0.0
+        for t in range(horizon - 1, -1, -1):
+            c = spine_coll[r]
+            if c >= 0 and c < t * every:  # contact before this node: the episode is over
+                value = 0.0
+                seq[r, t] = 0
+                if t == 0:
+                    for w in range(n_w):
+                        q_root[r, w] = 0.0
+                continue
+            r_t = spine_rew[r, t]
+            if c >= 0 and c // every == t:
+                r_t -= penalty
+            best = -math.inf
+            best_w = 0
+            for w in range(n_w):
+                q = costs[w] + stay_prob[r, t, w] * (r_t + gamma * value) + branch[r, t, w]
+                if t == 0:
+                    q_root[r, w] = q
+                if q > best:
+                    best = q
+                    best_w = w
+            value = best
+            seq[r, t] = best_w
+    return q_root, seq

@@ -1,0 +1,143 @@
+"""The optimal warning searcher of paper section V (algorithms 1-3, eq. 10), fast.
+
+For a root mode, the *spine* is the branch on which the driver keeps that mode (did not
+notice; a clocked mode's clock runs); at every spine step each other outcome of
+``T(mode, w)`` becomes one rollout to the horizon with no further warning. All spines and
+rollouts of a decision -- for every root mode of a POMDP decision at once -- are simulated
+in one compiled call (:mod:`warnsim.planner.kernel`), then eq. 10 is propagated back along
+each spine. The structure of a root's tree (which rollouts, with which probabilities under
+which warning) depends only on the root mode and is cached.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from warnsim.config import Config
+from warnsim.driver import DriverModel
+from warnsim.modes import ModeSpace
+from warnsim.planner import kernel
+from warnsim.planner.prediction import Prediction
+from warnsim.transition import TransitionModel
+from warnsim.warning import WARNINGS
+
+N_W = len(WARNINGS)
+
+
+@dataclass(frozen=True)
+class TreeStructure:
+    """What a root mode's tree is made of (no scene in it: cacheable)."""
+
+    spine_sched: np.ndarray  # (K,) behaviour per simulation step
+    spine_modes: np.ndarray  # (H,) mode index on the spine at each planner step
+    roll_step: np.ndarray  # (B,) planner step at which each rollout branches off
+    roll_mode: np.ndarray  # (B,) its mode index at that step
+    roll_sched: np.ndarray  # (B, K) behaviours from its own start
+    roll_prob: np.ndarray  # (B, W) probability of its outcome under each warning
+    stay_prob: np.ndarray  # (H, W) probability that the spine's mode is unchanged
+
+
+class TreeSearch:
+    """Searcher for one episode's models: a mode space, a transition model, a driver model.
+
+    ``q_values(scene_x, scene_v, prediction, roots)`` returns ``Q`` of every warning at
+    every root mode (rows) and the warning sequences along each spine.
+    """
+
+    def __init__(self, cfg: Config, model: DriverModel, space: ModeSpace,
+                 transition: TransitionModel, every: int) -> None:
+        p = cfg.planner
+        self.space = space
+        self.transition = transition
+        self.every = every
+        self.dt = model.step_length
+        self.horizon = p.horizon
+        self.n_steps = p.horizon * every
+        self.gamma = p.discount
+        self.penalty = p.collision_penalty
+        self.costs = np.array([cfg.reward.warning_cost.of(w) for w in WARNINGS])
+        idm = model.idm
+        rw = cfg.reward
+        self.params = np.array([idm.v0, idm.T, idm.s0, idm.a, idm.b, idm.delta,
+                                model.a_decelerate, model.accel_max, model.decel_max,
+                                model.step_length, rw.w_v, rw.w_acc, rw.v_desire], dtype=float)
+        self._structures: dict[int, TreeStructure] = {}
+
+    @cached_property
+    def mode_after(self) -> np.ndarray:
+        """``(n, K + 1)``: index of mode ``i`` after ``k`` simulation steps on its own."""
+        n = len(self.space)
+        out = np.empty((n, self.n_steps + 1), dtype=np.intp)
+        out[:, 0] = np.arange(n)
+        for k in range(self.n_steps):
+            out[:, k + 1] = self.space.advance[out[:, k]]
+        return out
+
+    @cached_property
+    def schedules(self) -> np.ndarray:
+        """``(n, K)``: behaviour of mode ``i`` at each step of its own trajectory."""
+        return self.space.behaviour[self.mode_after[:, :-1]].astype(np.int8)
+
+    def structure(self, root: int) -> TreeStructure:
+        s = self._structures.get(root)
+        if s is None:
+            s = self._structures[root] = self._build(root)
+        return s
+
+    def _build(self, root: int) -> TreeStructure:
+        mats = self.transition.matrices
+        spine_modes = self.mode_after[root, :: self.every][: self.horizon]
+        steps, modes, probs = [], [], []
+        stay = np.empty((self.horizon, N_W))
+        for t, m in enumerate(spine_modes):
+            rows = mats[:, m, :]  # (W, n)
+            stay[t] = rows[:, m]
+            for j in np.flatnonzero(rows.any(axis=0)):
+                if j != m:
+                    steps.append(t)
+                    modes.append(j)
+                    probs.append(rows[:, j])
+        roll_sched = np.zeros((len(steps), self.n_steps), dtype=np.int8)
+        for b, (t, j) in enumerate(zip(steps, modes, strict=True)):
+            n = self.n_steps - t * self.every
+            roll_sched[b, :n] = self.schedules[j, :n]
+        return TreeStructure(
+            spine_sched=self.schedules[root].copy(), spine_modes=spine_modes,
+            roll_step=np.array(steps, dtype=np.int64), roll_mode=np.array(modes, dtype=np.intp),
+            roll_sched=roll_sched, roll_prob=np.array(probs).reshape(len(steps), N_W),
+            stay_prob=stay)
+
+    def simulate(self, x0: float, v0: float, pred: Prediction, roots: list[int]
+                 ) -> tuple[list[TreeStructure], tuple[np.ndarray, ...], np.ndarray]:
+        """Simulate every spine and rollout of ``roots``; returns the structures, the kernel's
+        outputs and each rollout's root row."""
+        if pred.steps < self.n_steps:
+            raise ValueError(f"prediction covers {pred.steps} steps, the horizon needs "
+                             f"{self.n_steps}")
+        structs = [self.structure(r) for r in roots]
+        spine_sched = np.stack([s.spine_sched for s in structs])
+        roll_root = np.concatenate([np.full(len(s.roll_step), i, dtype=np.int64)
+                                    for i, s in enumerate(structs)])
+        roll_step = np.concatenate([s.roll_step for s in structs])
+        roll_sched = np.concatenate([s.roll_sched for s in structs])
+        out = kernel.simulate_tree(float(x0), float(v0), spine_sched, roll_root, roll_step,
+                                   roll_sched, pred.front, pred.rear, pred.v, pred.in_path,
+                                   self.params, self.every, self.horizon)
+        return structs, out, roll_root
+
+    def q_values(self, x0: float, v0: float, pred: Prediction, roots: list[int]
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """``(Q (R, W), warning sequences (R, H))`` for the root modes ``roots``."""
+        structs, (spine_rew, spine_coll, roll_rew, roll_coll), roll_root = self.simulate(
+            x0, v0, pred, roots)
+        roll_step = np.concatenate([s.roll_step for s in structs])
+        roll_prob = np.concatenate([s.roll_prob for s in structs])
+        stay = np.stack([s.stay_prob for s in structs])
+        returns = kernel.rollout_returns(roll_rew, roll_coll, roll_step, self.every,
+                                         self.gamma, self.penalty)
+        return kernel.back_propagate(spine_rew, spine_coll, roll_root, roll_step, roll_prob,
+                                     returns, stay, self.costs, self.every, self.gamma,
+                                     self.penalty)
