@@ -16,7 +16,7 @@ import numpy as np
 from warnsim import dynamics
 from warnsim.config import Config
 from warnsim.driver import DriverModel
-from warnsim.modes import Mode
+from warnsim.modes import Kind, Mode
 from warnsim.planner.prediction import Prediction
 from warnsim.rewards import trajectory_reward
 from warnsim.transition import TransitionModel
@@ -139,3 +139,60 @@ class ReferenceSearch:
                 reach *= stay
             best[seq[0]] = max(best[seq[0]], total)
         return best
+
+
+def exhaustive_unobserved(ref: ReferenceSearch, worlds: list[tuple[Mode, float]], x0: float,
+                          v0: float, pred: Prediction) -> np.ndarray:
+    """The delay-aware spine by brute force: for every warning sequence, every world is
+    simulated on its own. A world hears the warnings (and pays their cost) while no
+    reaction has been observed in it -- while every action it took since the decision was
+    blind -- and warns no more afterwards. Returns max over sequences, grouped by w_0."""
+    every, H, gamma = ref.every, ref.H, ref.gamma
+    dt = ref.model.step_length
+    memo: dict = {}
+
+    def step(mode: Mode, x: float, v: float, t: int):
+        """One planner step of one world: (mode, x, v, reward, contact, all blind)."""
+        reward, blind_all = 0.0, True
+        for k in range(t * every, (t + 1) * every):
+            blind_all &= mode.behaviour is Kind.BLIND
+            gap, v_lead = pred.leader_at(k, x)
+            with np.errstate(invalid="ignore"):
+                a = float(ref.model.behaviour_means(v, gap, v_lead)[int(mode.behaviour)])
+            x2, v2, applied = (float(q) for q in dynamics.step(x, v, a, dt))
+            reward += float(trajectory_reward(v, applied, ref.cfg.reward))
+            x, v = x2, v2
+            mode = mode.advance(ref.space.T_R_steps)
+            if pred.leader_at(k + 1, x)[0] < 0.0:
+                return mode, x, v, reward, True, blind_all
+        return mode, x, v, reward, False, blind_all
+
+    def world_return(mode: Mode, x: float, v: float, t: int, unobserved: bool, seq: tuple):
+        """Discounted return from node t of one world under the rest of the sequence."""
+        if t == H:
+            return 0.0
+        key = (mode, x, v, t, unobserved, seq[t:] if unobserved else ())
+        if key in memo:
+            return memo[key]
+        total = 0.0
+        if unobserved:
+            total += gamma ** t * ref.cost[seq[t]]
+            outcomes = ref.transition.distribution(mode, seq[t])
+        else:
+            outcomes = {mode: 1.0}
+        for m, p in outcomes.items():
+            m2, x2, v2, r, contact, blind_all = step(m, x, v, t)
+            g = gamma ** t * r
+            if contact:
+                g -= gamma ** t * ref.penalty
+            else:
+                g += world_return(m2, x2, v2, t + 1, unobserved and blind_all, seq)
+            total += p * g
+        memo[key] = total
+        return total
+
+    best = np.full(len(WarningLevel), -math.inf)
+    for seq in itertools.product(list(WarningLevel), repeat=H):
+        total = sum(p * world_return(m, x0, v0, 0, True, seq) for m, p in worlds)
+        best[seq[0]] = max(best[seq[0]], total)
+    return best

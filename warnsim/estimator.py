@@ -20,7 +20,7 @@ import numpy as np
 
 from warnsim.config import Config
 from warnsim.driver import DriverModel, gaussian_loglik
-from warnsim.modes import BLIND, SAFE, ModeSpace
+from warnsim.modes import BLIND, SAFE, Kind, ModeSpace
 from warnsim.transition import TransitionModel
 from warnsim.warning import WarningLevel
 
@@ -40,7 +40,11 @@ class BeliefFilter:
         if not math.isclose(self.initial.sum(), 1.0, abs_tol=1e-9):
             raise ValueError("initial belief must sum to 1")
         self.belief = self.initial.copy()
+        self.just_expired = np.zeros(len(self.space))
         self.n_fallbacks = 0
+        last = [i for i, m in enumerate(self.space.modes)
+                if m.kind is Kind.DELAY and m.before is Kind.BLIND and m.clock == 1]
+        self._last_delay = np.array(last, dtype=np.intp)
         eps = float(outlier_weight)
         self._log_keep = math.log1p(-eps)
         self._log_outlier = (math.log(eps) - math.log(model.accel_max + model.decel_max)
@@ -79,7 +83,14 @@ class BeliefFilter:
         self.belief = w / w.sum()
 
     def advance(self) -> None:
-        """Eq. 8 with the clocks: every BRAKE and DELAY clock runs one step."""
+        """Eq. 8 with the clocks: every BRAKE and DELAY clock runs one step.
+
+        :attr:`just_expired` keeps the mass that reached a target from a DELAY(BLIND -> .)
+        in this step: a reaction that has begun but that no action has shown yet.
+        """
+        self.just_expired = np.zeros(len(self.space))
+        np.add.at(self.just_expired, self.space.advance[self._last_delay],
+                  self.belief[self._last_delay])
         self.belief = self.space.advance_belief(self.belief)
 
     def observe_step(self, v: float, gap: float, v_lead: float, a_obs: float) -> None:

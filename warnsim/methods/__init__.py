@@ -6,7 +6,12 @@ from collections.abc import Callable
 from typing import Any
 
 from warnsim.methods.base import EpisodeContext, Observation, WarningMethod
-from warnsim.methods.planners import ApproximatePOMDP, EstimatedStateMDP, TrueStateMDP
+from warnsim.methods.planners import (
+    ApproximatePOMDP,
+    DelayAwarePOMDP,
+    EstimatedStateMDP,
+    TrueStateMDP,
+)
 from warnsim.methods.simple import NoWarning, Schedule
 
 Factory = Callable[..., WarningMethod]
@@ -18,6 +23,7 @@ METHODS: dict[str, Factory] = {
     "mdp": lambda **_: EstimatedStateMDP(),
     "pomdp": lambda **_: ApproximatePOMDP(),
     "mdp_true": lambda **_: TrueStateMDP(),
+    "pomdp_delay": lambda **_: DelayAwarePOMDP(),
 }
 
 

@@ -13,6 +13,7 @@ from warnsim.driver import DriverModel, seconds_to_steps
 from warnsim.estimator import BeliefFilter
 from warnsim.methods.base import EpisodeContext, Observation, WarningMethod
 from warnsim.modes import BLIND, Kind, Mode, ModeSpace
+from warnsim.planner.delay import DelayAwareSearch
 from warnsim.planner.prediction import Predictor, make_predictor
 from warnsim.planner.search import TreeSearch
 from warnsim.transition import TransitionModel
@@ -29,9 +30,8 @@ def tree_search(cfg: Config, model: DriverModel, every: int) -> TreeSearch:
     return TreeSearch(cfg, model, space, TransitionModel.cached(cfg.transition, space), every)
 
 
-def _fmt_roots(space: ModeSpace, roots: list[int], weights: np.ndarray) -> str:
-    return ";".join(f"{space.modes[r].label}:{w:.6g}" for r, w in zip(roots, weights,
-                                                                      strict=True))
+def _fmt_roots(labels: list[str], weights: np.ndarray) -> str:
+    return ";".join(f"{label}:{w:.6g}" for label, w in zip(labels, weights, strict=True))
 
 
 class PlannerMethod(WarningMethod):
@@ -49,18 +49,23 @@ class PlannerMethod(WarningMethod):
         raise NotImplementedError
 
     def q_values(self, obs: Observation, belief: BeliefFilter
-                 ) -> tuple[np.ndarray, list[int], np.ndarray, np.ndarray]:
+                 ) -> tuple[np.ndarray, list[str], np.ndarray, str]:
+        """(Q per warning, root labels, root weights, the most likely root's spine plan)."""
         pred = self.predictor.predict(obs.scene, obs.t, self.search.n_steps, self.search.dt)
         roots, weights = self.roots(obs, belief)
         q, seq = self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots)
-        return weights @ q / weights.sum(), roots, weights, seq
+        plan = " ".join(WARNINGS[i] for i in seq[int(np.argmax(weights))])
+        return weights @ q / weights.sum(), self._labels(roots), weights, plan
+
+    def _labels(self, roots: list[int]) -> list[str]:
+        return [self.space.modes[r].label for r in roots]
 
     def decide(self, obs: Observation, belief: BeliefFilter) -> WarningLevel:
-        q, roots, weights, seq = self.q_values(obs, belief)
+        q, labels, weights, plan = self.q_values(obs, belief)
         chosen = WarningLevel(int(np.argmax(q)))  # first maximum: the less severe warning
-        self._log = {"roots": _fmt_roots(self.space, roots, weights),
+        self._log = {"roots": _fmt_roots(labels, weights),
                      **{f"q_{w}": float(v) for w, v in zip(WARNINGS, q, strict=True)},
-                     "plan": " ".join(WARNINGS[i] for i in seq[int(np.argmax(weights))])}
+                     "plan": plan}
         return chosen
 
     def last_decision(self) -> dict[str, Any] | None:
@@ -114,3 +119,40 @@ class ApproximatePOMDP(PlannerMethod):
         if keep.size == 0:
             keep = np.array([int(np.argmax(b))])
         return [int(i) for i in keep], b[keep]
+
+
+class DelayAwarePOMDP(ApproximatePOMDP):
+    """Beyond the paper: the belief-weighted Q of :class:`ApproximatePOMDP` for the worlds in
+    which a reaction has been observed (or never was to be awaited), and the delay-aware
+    spine of :mod:`warnsim.planner.delay` for every world in which none has been observed
+    yet: BLIND, pending DELAY(BLIND -> .) and reactions that began at this very instant."""
+
+    name = "pomdp_delay"
+
+    def reset(self, ctx: EpisodeContext) -> None:
+        super().reset(ctx)
+        self.delay = delay_search(self.search)
+
+    def q_values(self, obs: Observation, belief: BeliefFilter
+                 ) -> tuple[np.ndarray, list[str], np.ndarray, str]:
+        floor = self.cfg.planner.belief_floor
+        pred = self.predictor.predict(obs.scene, obs.t, self.search.n_steps, self.search.dt)
+        b = belief.belief
+        observed = np.where(self.delay.u_mask, 0.0, b - belief.just_expired)
+        roots = [int(i) for i in np.flatnonzero(observed >= floor)]
+        weights = observed[roots]
+        q = np.zeros(len(WARNINGS))
+        if roots:
+            q += weights @ self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots)[0]
+        q_u, mass_u = self.delay.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, b,
+                                          belief.just_expired, floor)
+        total = float(weights.sum()) + mass_u
+        if total <= 0.0:  # nothing above the floor: fall back to the most likely mode
+            return super().q_values(obs, belief)
+        labels = [*self._labels(roots), "UNOBSERVED"]
+        return (q + q_u) / total, labels, np.append(weights, mass_u), ""
+
+
+@functools.lru_cache(maxsize=16)
+def delay_search(search: TreeSearch) -> DelayAwareSearch:
+    return DelayAwareSearch(search)

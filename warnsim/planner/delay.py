@@ -1,0 +1,318 @@
+"""A delay-aware search (beyond the paper): the spine means "no reaction observed yet".
+
+The paper's tree puts one root mode on its spine, so a planner reasoning about a BLIND root
+assumes that at every later step it will *know* the driver is still blind, and that a
+reaction to a warning shows one step later. With a reaction delay ``T_D`` it does not: for
+``T_D`` after a warning a noticing driver acts exactly like a blind one. Planned this way,
+the paper's MDP stops warning as soon as the belief moves to the delayed reactions, and
+learns that the driver stayed blind only when ``T_D`` has passed (DESIGN.md, feasibility
+study).
+
+Here the spine carries the belief over every world in which no reaction has been observed:
+the BLIND mass, every unexpired ``DELAY(BLIND -> .)`` packet, and the packets whose delay
+expired exactly at a decision instant (their first reacting action is still to come). A
+warning on the spine is issued in all of those worlds (its cost is weighted by their total
+mass). The BLIND mass splits by ``T(BLIND, w)``; a new delay packet stays on the spine until
+its reaction can be seen; a packet's trajectory is its rollout (blind, then its target),
+changed only by what the transition table lets a warning do to a pending reaction (take-over
+turns it into BRAKE at once) or to a just-expired target (e.g. a reflex brake of a startled,
+now attentive driver). Observed worlds warn no more (the paper's simplification).
+
+The optimum over warning sequences on this spine is found exactly by dynamic programming:
+after the root's own packets have left the spine, the value is linear in the BLIND mass at
+``t - L`` given the last ``L = floor(T_D / dt)`` warnings, so the state is those ``L``
+warnings (``5^L`` states); the first steps, where the root's packets still are on the spine,
+are enumerated. An exhaustive search over warning sequences in the tests confirms it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from warnsim._jit import njit
+from warnsim.modes import BLIND, SAFE, Kind, ModeSpace
+from warnsim.planner import kernel
+from warnsim.planner.prediction import Prediction
+from warnsim.planner.search import N_W, TreeSearch
+from warnsim.warning import WarningLevel
+
+
+@njit
+def _credit(t: int, w: int, q: float, pk_mass: np.ndarray, pk_te: np.ndarray,
+            pk_clock: np.ndarray, pk_row: np.ndarray, pk_after: np.ndarray,
+            pk_credit: np.ndarray, r_b: np.ndarray, cum_b: np.ndarray, g: np.ndarray,
+            mats: np.ndarray, blind: int, brake: int, costs: np.ndarray, gamma: float) -> float:
+    """Everything credited at spine node ``t`` under warning ``w`` (absolute discounting):
+    the warning's cost in every unobserved world, the BLIND mass's split, and what the
+    warning does to each packet still on the spine (``pk_clock`` > 0: pending, = 0: just
+    expired; packets off the spine have zero mass)."""
+    disc = gamma**t
+    total_mass = q
+    for p in range(pk_mass.shape[0]):
+        total_mass += pk_mass[p]
+    out = disc * costs[w] * total_mass
+    split = mats[w, blind, blind] * r_b[t]
+    for j in range(mats.shape[2]):
+        if j != blind and mats[w, blind, j] > 0.0:
+            split += mats[w, blind, j] * g[t, j]
+    out += disc * q * split
+    for p in range(pk_mass.shape[0]):
+        m = pk_mass[p]
+        if m == 0.0:
+            continue
+        if pk_clock[p] > 0:  # reaction pending: only a conversion to BRAKE changes it
+            conv = mats[w, pk_row[p], brake]
+            if conv > 0.0:
+                converted = cum_b[t] - cum_b[pk_te[p]] + disc * g[t, brake] - pk_credit[p]
+                out += m * conv * converted
+        else:  # just expired, not yet seen: the target mode hears the warning
+            a = pk_after[p]
+            for j in range(mats.shape[2]):
+                if j != a and mats[w, a, j] > 0.0:
+                    out += m * disc * mats[w, a, j] * (g[t, j] - g[t, a])
+    return out
+
+
+@njit
+def _pass_on(w: int, pk_mass: np.ndarray, pk_clock: np.ndarray, pk_row: np.ndarray,
+             mats: np.ndarray, every: int) -> None:
+    """Packets one planner step later: pending ones keep what ``w`` left unchanged, clocks
+    run, and packets whose reaction has been seen leave the spine."""
+    for p in range(pk_mass.shape[0]):
+        if pk_mass[p] == 0.0:
+            continue
+        if pk_clock[p] > 0:
+            pk_mass[p] *= mats[w, pk_row[p], pk_row[p]]
+        else:
+            pk_mass[p] = 0.0
+        pk_clock[p] -= every
+        if pk_clock[p] < 0:
+            pk_mass[p] = 0.0
+
+
+@njit
+def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray, blind: int,
+             brake: int, delays: np.ndarray, delay_after: np.ndarray, t_d: int, every: int,
+             costs: np.ndarray, gamma: float, q0: float, root_mass: np.ndarray,
+             root_clock: np.ndarray, root_row: np.ndarray, root_after: np.ndarray,
+             root_credit: np.ndarray) -> np.ndarray:
+    """Q of every first warning on the delay-aware spine (see the module doc).
+
+    ``r_b`` ``(H,)``: the blind spine's reward per planner step (penalty included),
+    ``alive`` ``(H + 1,)``: no contact before that node; ``g`` ``(H, n)``: rollout returns
+    from each node for each mode; ``delays``: the fresh DELAY(BLIND -> .) modes, with
+    ``delay_after`` their target modes; the root's own packets come with their masses,
+    clocks (steps of blind acting left), DELAY row mode, target and credited return.
+    """
+    horizon = r_b.shape[0]
+    n_w = costs.shape[0]
+    n_d = delays.shape[0]
+    lag = t_d // every
+    cum_b = np.zeros(horizon + 1)
+    for t in range(horizon):
+        cum_b[t + 1] = cum_b[t] + gamma**t * r_b[t]
+    root_last = -1
+    for p in range(root_mass.shape[0]):
+        if root_mass[p] > 0.0:
+            root_last = max(root_last, root_clock[p] // every)
+    first = min(horizon, max(1, lag, root_last + 1))
+    n_states = n_w**lag
+    # tail: value per unit BLIND mass at t - lag, state = the last `lag` warnings
+    value = np.zeros((horizon + 1, n_states))
+    n_pk = lag * n_d
+    pk_mass = np.zeros(n_pk)
+    pk_te = np.zeros(n_pk, dtype=np.int64)
+    pk_clock = np.zeros(n_pk, dtype=np.int64)
+    pk_row = np.zeros(n_pk, dtype=np.int64)
+    pk_after = np.zeros(n_pk, dtype=np.int64)
+    pk_credit = np.zeros(n_pk)
+    hist = np.zeros(max(lag, 1), dtype=np.int64)
+    for t in range(horizon - 1, first - 1, -1):
+        for s in range(n_states):
+            if not alive[t]:
+                value[t, s] = 0.0
+                continue
+            code = s
+            for i in range(lag - 1, -1, -1):
+                hist[i] = code % n_w
+                code //= n_w
+            rho = 1.0
+            for i in range(lag):
+                te = t - lag + i
+                for d in range(n_d):
+                    p = i * n_d + d
+                    m = rho * mats[hist[i], blind, delays[d]]
+                    for k in range(i + 1, lag):
+                        m *= mats[hist[k], delays[d], delays[d]]
+                    pk_mass[p] = m
+                    pk_te[p] = te
+                    pk_clock[p] = t_d - (lag - i) * every
+                    pk_row[p] = delays[d]
+                    pk_after[p] = delay_after[d]
+                    pk_credit[p] = gamma**te * g[te, delays[d]]
+                rho *= mats[hist[i], blind, blind]
+            scale_hist = mats[hist[0], blind, blind] if lag > 0 else 1.0
+            best = -math.inf
+            for w in range(n_w):
+                v = _credit(t, w, rho, pk_mass, pk_te, pk_clock, pk_row, pk_after, pk_credit,
+                            r_b, cum_b, g, mats, blind, brake, costs, gamma)
+                if t + 1 < horizon and alive[t + 1]:
+                    nxt = 0
+                    for i in range(1, lag):
+                        nxt = nxt * n_w + hist[i]
+                    if lag > 0:
+                        nxt = nxt * n_w + w
+                    scale = scale_hist if lag > 0 else mats[w, blind, blind]
+                    v += scale * value[t + 1, nxt]
+                if v > best:
+                    best = v
+            value[t, s] = best
+    # head: enumerate the first `first` warnings with the actual masses
+    q_first = np.full(n_w, -math.inf)
+    n_root = root_mass.shape[0]
+    n_all = n_root + first * n_d
+    mass = np.zeros(n_all)
+    te_a = np.zeros(n_all, dtype=np.int64)
+    clock = np.zeros(n_all, dtype=np.int64)
+    row = np.zeros(n_all, dtype=np.int64)
+    after = np.zeros(n_all, dtype=np.int64)
+    credit = np.zeros(n_all)
+    base = 0.0
+    for p in range(n_root):
+        base += root_mass[p] * root_credit[p]
+    seq = np.zeros(first, dtype=np.int64)
+    qs = np.zeros(first + 1)
+    for code in range(n_w**first):
+        c = code
+        for i in range(first - 1, -1, -1):
+            seq[i] = c % n_w
+            c //= n_w
+        mass[:] = 0.0
+        for p in range(n_root):
+            mass[p] = root_mass[p]
+            te_a[p] = 0
+            clock[p] = root_clock[p]
+            row[p] = root_row[p]
+            after[p] = root_after[p]
+            credit[p] = root_credit[p]
+        q = q0
+        total = base
+        ended = False
+        for t in range(first):
+            qs[t] = q
+            if not alive[t]:
+                ended = True
+                break
+            w = seq[t]
+            total += _credit(t, w, q, mass, te_a, clock, row, after, credit, r_b, cum_b, g,
+                             mats, blind, brake, costs, gamma)
+            _pass_on(w, mass, clock, row, mats, every)
+            for d in range(n_d):
+                p = n_root + t * n_d + d
+                mass[p] = q * mats[w, blind, delays[d]]
+                te_a[p] = t
+                clock[p] = t_d - every
+                row[p] = delays[d]
+                after[p] = delay_after[d]
+                credit[p] = gamma**t * g[t, delays[d]]
+                if clock[p] < 0:
+                    mass[p] = 0.0
+            q *= mats[w, blind, blind]
+        qs[first] = q
+        if not ended and first < horizon and alive[first]:
+            s = 0
+            for i in range(first - lag, first):
+                s = s * n_w + seq[i]
+            total += qs[first - lag] * value[first, s]
+        if total > q_first[seq[0]]:
+            q_first[seq[0]] = total
+    return q_first
+
+
+class DelayAwareSearch:
+    """The delay-aware spine over a :class:`TreeSearch`'s models (same kernels, same tree
+    structures for the observed part of the belief)."""
+
+    def __init__(self, search: TreeSearch) -> None:
+        self.search = search
+        space: ModeSpace = search.space
+        self.space = space
+        self.blind = space.index[BLIND]
+        self.safe = space.index[SAFE]
+        self.brake = space.index[space.fresh_brake()]
+        pairs = [(Kind.BLIND, Kind.SAFE), (Kind.BLIND, Kind.BRAKE)]
+        self.delays = np.array([space.index[space.fresh_delay(b, a)] for b, a in pairs],
+                               dtype=np.int64) if space.T_D_steps else np.zeros(0, np.int64)
+        self.delay_after = np.array([self.safe, self.brake][: len(self.delays)], dtype=np.int64)
+        self.u_mask = np.array([m == BLIND or (m.kind is Kind.DELAY and m.before is Kind.BLIND)
+                                for m in space.modes])
+        H, K = search.horizon, search.n_steps
+        # every mode from every node of the blind spine (the scene-free part of the tree)
+        steps, modes = np.meshgrid(np.arange(H), np.arange(len(space)), indexing="ij")
+        self._roll_step = steps.ravel().astype(np.int64)
+        self._roll_mode = modes.ravel()
+        sched = np.zeros((H * len(space), K), dtype=np.int8)
+        for b, (t, j) in enumerate(zip(self._roll_step, self._roll_mode, strict=True)):
+            n = K - t * search.every
+            sched[b, :n] = search.schedules[j, :n]
+        self._roll_sched = sched
+
+    def q_values(self, x0: float, v0: float, pred: Prediction, belief: np.ndarray,
+                 just_expired: np.ndarray, floor: float) -> tuple[np.ndarray, float]:
+        """``(Q_U (W,), total unobserved mass)`` for the unobserved part of ``belief``.
+
+        ``just_expired`` is the mass that reached SAFE or BRAKE from a DELAY(BLIND -> .) in
+        the estimator's last clock step (not yet corrected by any action).
+        """
+        s = self.search
+        sp = self.space
+        q0 = float(belief[self.blind]) if belief[self.blind] >= floor else 0.0
+        root_idx = [i for i in np.flatnonzero(self.u_mask) if i != self.blind
+                    and belief[i] >= floor]
+        root_idx += [i for i in np.flatnonzero((just_expired > 0.0) & (just_expired >= floor))
+                     if not self.u_mask[i]]
+        masses = np.array([belief[i] if self.u_mask[i] else just_expired[i] for i in root_idx])
+        total = q0 + float(masses.sum()) if len(root_idx) else q0
+        if total <= 0.0:
+            return np.zeros(N_W), 0.0
+        spine = np.array([s.schedules[self.blind]])
+        roll_step = np.concatenate([self._roll_step, np.zeros(len(root_idx), np.int64)])
+        roll_sched = np.concatenate([self._roll_sched, s.schedules[root_idx].reshape(
+            len(root_idx), -1)]) if root_idx else self._roll_sched
+        roll_root = np.zeros(len(roll_step), dtype=np.int64)
+        spine_rew, spine_coll, roll_rew, roll_coll = kernel.simulate_tree(
+            float(x0), float(v0), spine, roll_root, roll_step, roll_sched, pred.front,
+            pred.rear, pred.v, pred.in_path, s.params, s.every, s.horizon)
+        returns = kernel.rollout_returns(roll_rew, roll_coll, roll_step, s.every, s.gamma,
+                                         s.penalty)
+        H = s.horizon
+        n_grid = H * len(sp)
+        g = returns[:n_grid].reshape(H, len(sp))
+        c = int(spine_coll[0])
+        r_b = spine_rew[0].copy()
+        if c >= 0:
+            r_b[c // s.every] -= s.penalty
+        alive = np.array([c < 0 or c >= t * s.every for t in range(H + 1)])
+        clocks, rows, afters = [], [], []
+        for i in root_idx:
+            m = sp.modes[i]
+            if m.kind is Kind.DELAY:
+                clocks.append(m.clock)
+                rows.append(i)
+                afters.append(self.safe if m.after is Kind.SAFE else self.brake)
+            else:  # a just-expired target: its reaction is still to be seen
+                clocks.append(0)
+                rows.append(self.delays[0] if len(self.delays) else i)
+                afters.append(i)
+        credit = returns[n_grid:]
+        q = delay_dp(r_b, alive, g, s.transition.matrices, self.blind, self.brake, self.delays,
+                     self.delay_after, sp.T_D_steps, s.every, s.costs, s.gamma, q0,
+                     masses.astype(float), np.array(clocks, dtype=np.int64),
+                     np.array(rows, dtype=np.int64), np.array(afters, dtype=np.int64),
+                     credit.astype(float))
+        return q, total
+
+
+__all__ = ["DelayAwareSearch", "WarningLevel", "delay_dp"]
