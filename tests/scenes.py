@@ -12,12 +12,13 @@ from warnsim.scene import Scene
 LANE_YS = (-4.8, -1.6)
 
 
-def random_scene(rng: np.random.Generator) -> tuple[Scene, Scenario, float]:
+def random_scene(rng: np.random.Generator, gap_max: float = 30.0
+                 ) -> tuple[Scene, Scenario, float]:
     """A scene with a dangerous vehicle ahead (braking, or cutting in) and a vehicle far ahead
     in the ego lane; returns (scene, scenario carrying the manoeuvre, time of the scene)."""
     v_ego = float(rng.uniform(4.0, 16.0))
     cut_in = bool(rng.random() < 0.4)
-    gap = float(rng.uniform(1.0, 30.0))
+    gap = float(rng.uniform(1.0, gap_max))
     v_d = float(rng.uniform(0.0, 14.0))
     t = float(rng.choice([0.0, 0.5, 1.0, 2.0]))
     if cut_in:

@@ -65,6 +65,80 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     return out
 
 
+def planner_scene(t_probe: float = 1.0, d_gap: float = 13.5):
+    """The hard_brake scene and belief at ``t_probe`` from a real SUMO episode in which a voice
+    warning at 0 s and an alarm at 0.5 s spread the belief over several modes."""
+    from warnsim.config import load_config
+    from warnsim.episode import run_episode
+    from warnsim.methods.simple import Schedule
+    from warnsim.scenario import load_scenario
+    from warnsim.warning import WarningLevel
+
+    captured: dict[str, Any] = {}
+
+    class Probe(Schedule):
+        def decide(self, obs, belief):  # type: ignore[no-untyped-def]
+            if abs(obs.t - t_probe) < 1e-9 and not captured:
+                import copy
+
+                captured.update(obs=obs, belief=copy.deepcopy(belief), ctx=self._ctx)
+            return super().decide(obs, belief)
+
+        def reset(self, ctx):  # type: ignore[no-untyped-def]
+            self._ctx = ctx
+            super().reset(ctx)
+
+    sc = load_scenario(_scenario_path("hard_brake")).with_gap(d_gap)
+    cfg = load_config()
+    run_episode(sc, cfg, Probe([(0.0, WarningLevel.voice), (0.5, WarningLevel.alarm)]),
+                seed=1, record_steps=False)
+    return captured["obs"], captured["belief"], captured["ctx"]
+
+
+def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
+    """Wall time of one decision of each searcher on the hard_brake scene at t = 1.0 s
+    (prediction included), and the plain reference's time for the same MDP tree."""
+    import importlib.util
+
+    from warnsim.methods import make_method
+
+    obs, belief, ctx = planner_scene()
+    out: dict[str, Any] = {"calls": n, "horizon": ctx.cfg.planner.horizon,
+                           "belief_modes_above_floor": int(
+                               (belief.belief >= ctx.cfg.planner.belief_floor).sum())}
+    for name in ("mdp", "pomdp", "pomdp_delay"):
+        method = make_method(name)
+        method.reset(ctx)
+        for _ in range(warmup):
+            method.decide(obs, belief)
+        times = []
+        for _ in range(n):
+            t0 = time.perf_counter()
+            method.decide(obs, belief)
+            times.append(time.perf_counter() - t0)
+        a = np.asarray(times) * 1e3
+        out[f"{name}_p50_ms"] = float(np.median(a))
+        out[f"{name}_p99_ms"] = float(np.percentile(a, 99))
+        out[f"{name}_choice"] = method.decide(obs, belief).name
+    spec = importlib.util.spec_from_file_location("reference_search",
+                                                  ROOT / "tests" / "reference_search.py")
+    mod = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+    spec.loader.exec_module(mod)  # type: ignore[union-attr]
+    mdp = make_method("mdp")
+    mdp.reset(ctx)
+    ref = mod.ReferenceSearch(ctx.cfg, ctx.model, mdp.search.transition, ctx.decision_steps)
+    root, _ = mdp.roots(obs, belief)
+    times = []
+    for _ in range(max(20, n // 50)):
+        t0 = time.perf_counter()
+        pred = mdp.predictor.predict(obs.scene, obs.t, mdp.search.n_steps, mdp.search.dt)
+        ref.q_values(mdp.space.modes[root[0]], obs.scene.ego_s, obs.scene.ego_v, pred)
+        times.append(time.perf_counter() - t0)
+    out["reference_p50_ms"] = float(np.median(times) * 1e3)
+    out["speedup_vs_reference"] = out["reference_p50_ms"] / out["mdp_p50_ms"]
+    return out
+
+
 def run(what: str, as_json: bool, n: int | None = None) -> int:
     if what == "episode":
         res = bench_episode(n or 200)
@@ -85,4 +159,20 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
             print(f"  of which SUMO start+close: p50 {s['p50_ms']:.2f} ms "
                   f"({100 * s['p50_ms'] / f['p50_ms']:.0f} % of a full episode)")
         return 0
-    raise ValueError(f"unknown benchmark {what!r}; available: episode")
+    if what == "planner":
+        res = bench_planner(n or 1000)
+        keys = ("mdp_p50_ms", "mdp_p99_ms", "pomdp_p50_ms", "pomdp_p99_ms",
+                "pomdp_delay_p50_ms", "pomdp_delay_p99_ms", "speedup_vs_reference")
+        if as_json:
+            print(json.dumps({k: res[k] for k in keys}))
+        else:
+            print(f"warnsim bench planner: hard_brake 13.5 m at t = 1.0 s, horizon "
+                  f"{res['horizon']}, {res['calls']} decisions each after warm-up, "
+                  f"{res['belief_modes_above_floor']} modes above the belief floor")
+            for name in ("mdp", "pomdp", "pomdp_delay"):
+                print(f"  {name:12s} p50 {res[name + '_p50_ms']:.3f} ms  p99 "
+                      f"{res[name + '_p99_ms']:.3f} ms  (chooses {res[name + '_choice']})")
+            print(f"  reference (plain loops, mdp tree) p50 {res['reference_p50_ms']:.2f} ms: "
+                  f"fast mdp is {res['speedup_vs_reference']:.0f}x faster")
+        return 0
+    raise ValueError(f"unknown benchmark {what!r}; available: episode, planner")

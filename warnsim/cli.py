@@ -106,7 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("bench", help="benchmarks that print figures")
-    p.add_argument("what", choices=["episode"])
+    p.add_argument("what", choices=["episode", "planner"])
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.add_argument("-n", type=int, help="repetitions (default: the benchmark's own)")
     p.set_defaults(func=_cmd_bench)

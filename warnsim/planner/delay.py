@@ -249,11 +249,18 @@ class DelayAwareSearch:
         self.u_mask = np.array([m == BLIND or (m.kind is Kind.DELAY and m.before is Kind.BLIND)
                                 for m in space.modes])
         H, K = search.horizon, search.n_steps
-        # every mode from every node of the blind spine (the scene-free part of the tree)
-        steps, modes = np.meshgrid(np.arange(H), np.arange(len(space)), indexing="ij")
+        # the modes a spine world can be in right after a warning at a spine node: what the
+        # BLIND row and the rows of just-expired targets (SAFE, a fresh BRAKE) lead to
+        mats = search.transition.matrices
+        needed = {self.safe, self.brake, *self.delays.tolist()}
+        for src in (self.blind, self.safe, self.brake):
+            needed |= set(np.flatnonzero(mats[:, src, :].any(axis=0)).tolist())
+        needed.discard(self.blind)
+        self._grid_modes = np.array(sorted(needed), dtype=np.intp)
+        steps, modes = np.meshgrid(np.arange(H), self._grid_modes, indexing="ij")
         self._roll_step = steps.ravel().astype(np.int64)
         self._roll_mode = modes.ravel()
-        sched = np.zeros((H * len(space), K), dtype=np.int8)
+        sched = np.zeros((len(self._roll_step), K), dtype=np.int8)
         for b, (t, j) in enumerate(zip(self._roll_step, self._roll_mode, strict=True)):
             n = K - t * search.every
             sched[b, :n] = search.schedules[j, :n]
@@ -288,8 +295,9 @@ class DelayAwareSearch:
         returns = kernel.rollout_returns(roll_rew, roll_coll, roll_step, s.every, s.gamma,
                                          s.penalty)
         H = s.horizon
-        n_grid = H * len(sp)
-        g = returns[:n_grid].reshape(H, len(sp))
+        n_grid = len(self._roll_step)
+        g = np.full((H, len(sp)), np.nan)  # NaN where no rollout: a use would show at once
+        g[:, self._grid_modes] = returns[:n_grid].reshape(H, len(self._grid_modes))
         c = int(spine_coll[0])
         r_b = spine_rew[0].copy()
         if c >= 0:

@@ -1,0 +1,56 @@
+"""The searchers in closed loop with real SUMO."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from warnsim.cli import main
+from warnsim.config import load_config
+from warnsim.episode import run_episode
+from warnsim.methods import make_method
+from warnsim.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+SCEN = {n: load_scenario(ROOT / "sumo_scenarios" / n / "scenario.yaml")
+        for n in ("hard_brake", "cut_in")}
+CELLS = [(n, g) for n in SCEN for g in (8.5, 13.5, 18.5)]
+
+
+@pytest.mark.parametrize("method", ["pomdp", "pomdp_delay"])
+@pytest.mark.parametrize(("name", "gap"), CELLS)
+def test_pomdp_variants_never_collide_over_50_seeds(method, name, gap) -> None:
+    cfg = load_config()
+    collided = [run_episode(SCEN[name], cfg, make_method(method), seed=s, d_gap=gap,
+                            record_steps=False).summary["collided"] for s in range(50)]
+    assert sum(collided) == 0
+
+
+def test_decisions_are_logged_and_consistent(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    assert main(["run", str(ROOT / "sumo_scenarios/hard_brake/scenario.yaml"), "--method",
+                 "pomdp", "--gap", "8.5", "--seed", "2", "--out", str(out)]) == 0
+    dec = pd.read_csv(out / "decisions.csv")
+    steps = pd.read_csv(out / "steps.csv", keep_default_na=False)
+    assert list(dec.columns[:2]) == ["t", "roots"]
+    q = dec[[f"q_{w}" for w in ("none", "text", "voice", "alarm", "takeover")]].to_numpy()
+    assert np.all(np.isfinite(q))
+    names = np.array(["none", "text", "voice", "alarm", "takeover"])
+    assert list(names[q.argmax(axis=1)]) == list(dec.chosen)
+    issued = steps[steps.warning != ""].warning.tolist()
+    assert issued == list(dec.chosen)
+    assert (dec.wall_ms > 0).all() and len(dec) == len(issued)
+    first = dec.roots[0]
+    assert "BLIND:0.5" in first and "SAFE:0.5" in first
+
+
+def test_mdp_true_is_an_oracle_and_mdp_is_not() -> None:
+    assert make_method("mdp_true").oracle and not make_method("mdp").oracle
+    r = run_episode(SCEN["hard_brake"], load_config(), make_method("mdp_true"), seed=0,
+                    d_gap=8.5)
+    assert r.summary["collided"] == 0 and r.summary["n_alarm"] >= 1
+    roots = [d["roots"] for d in r.decisions]
+    assert roots[0] == "BLIND:1"  # the truth, not the 0.5/0.5 prior

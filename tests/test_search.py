@@ -1,0 +1,110 @@
+"""The fast searcher is provably what the paper says: it agrees with a plain reference, and
+the tree's choice is the optimum over every warning sequence under its own simplification."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from reference_search import ReferenceSearch, exhaustive_unobserved
+from scenes import random_scene
+
+from warnsim.config import load_config
+from warnsim.driver import DriverModel
+from warnsim.modes import BLIND, SAFE, Kind, Mode, ModeSpace, brake
+from warnsim.planner.delay import DelayAwareSearch
+from warnsim.planner.prediction import make_predictor
+from warnsim.planner.search import TreeSearch
+from warnsim.transition import TransitionModel
+
+PREDICTORS = ("oracle", "constant_velocity", "constant_acceleration")
+
+
+def searchers(horizon: int, T_D_steps: int = 10, T_R_steps: int = 10):
+    cfg = load_config(None, {"reward.v_desire": 11.0, "planner.horizon": horizon})
+    model = DriverModel.from_config(cfg, 11.0, 0.1)
+    space = ModeSpace(T_D_steps, T_R_steps)
+    tm = TransitionModel(cfg.transition, space)
+    return TreeSearch(cfg, model, space, tm, 5), ReferenceSearch(cfg, model, tm, 5), space
+
+
+def dangerous_scene(rng: np.random.Generator, horizon: int):
+    """Short horizons see danger only when it is close: smaller gaps for them."""
+    scene, sc, t = random_scene(rng, gap_max=30.0 if horizon > 5 else 12.0)
+    pred = make_predictor(PREDICTORS[int(rng.integers(3))], sc).predict(scene, t, 5 * horizon,
+                                                                      0.1)
+    return scene, pred
+
+
+def test_fast_search_equals_the_reference_on_200_random_scenes() -> None:
+    rng = np.random.default_rng(2024)
+    by_h = {h: searchers(h) for h in (10, 6)}
+    nontrivial = 0
+    for i in range(200):
+        h = 10 if i % 4 else 6
+        fast, ref, space = by_h[h]
+        scene, pred = dangerous_scene(rng, h)
+        roots = [int(r) for r in rng.choice(len(space), size=3, replace=False)]
+        roots[0] = space.index[BLIND] if i % 2 else roots[0]
+        q_fast, _ = fast.q_values(scene.ego_s, scene.ego_v, pred, roots)
+        for row, r in zip(q_fast, roots, strict=True):
+            q_ref = ref.q_values(space.modes[r], scene.ego_s, scene.ego_v, pred)
+            np.testing.assert_allclose(row, q_ref, rtol=1e-9, atol=1e-9,
+                                       err_msg=f"scene {i}, root {space.modes[r]}")
+            nontrivial += int(np.argmax(q_ref) != 0)
+    assert nontrivial >= 40, "the scenes must make warnings matter"
+
+
+@pytest.mark.parametrize("horizon", [3, 4])
+def test_exhaustive_search_confirms_the_trees_choice(horizon: int) -> None:
+    fast, ref, space = searchers(horizon)
+    rng = np.random.default_rng(horizon)
+    warned = 0
+    for i in range(200):
+        scene, pred = dangerous_scene(rng, horizon)
+        root = space.index[BLIND] if i % 3 else int(rng.integers(len(space)))
+        q_tree, _ = fast.q_values(scene.ego_s, scene.ego_v, pred, [root])
+        q_all = ref.exhaustive(space.modes[root], scene.ego_s, scene.ego_v, pred)
+        assert int(np.argmax(q_tree[0])) == int(np.argmax(q_all)), f"scene {i}"
+        np.testing.assert_allclose(q_tree[0], q_all, rtol=1e-9, atol=1e-9)
+        warned += int(np.argmax(q_all) != 0)
+    assert warned >= 20
+
+
+@pytest.mark.parametrize(("horizon", "T_D_steps", "n"), [(3, 10, 12), (3, 7, 6), (3, 15, 6),
+                                                          (4, 10, 3)])
+def test_delay_aware_dynamic_program_equals_exhaustive_search(horizon, T_D_steps, n) -> None:
+    fast, ref, space = searchers(horizon, T_D_steps)
+    delay = DelayAwareSearch(fast)
+    rng = np.random.default_rng(T_D_steps + horizon)
+    for i in range(n):
+        scene, pred = dangerous_scene(rng, horizon)
+        c1, c2 = (int(c) for c in rng.integers(1, T_D_steps + 1, size=2))
+        worlds = [(BLIND, float(rng.uniform(0.05, 0.6))),
+                  (Mode(Kind.DELAY, c1, Kind.BLIND, Kind.SAFE), float(rng.uniform(0, 0.3))),
+                  (Mode(Kind.DELAY, c2, Kind.BLIND, Kind.BRAKE), float(rng.uniform(0, 0.2)))]
+        just = [(SAFE, float(rng.uniform(0, 0.2))), (brake(10), float(rng.uniform(0, 0.1)))]
+        belief, expired = np.zeros(len(space)), np.zeros(len(space))
+        for m, p in worlds + just:
+            belief[space.index[m]] += p
+        for m, p in just:
+            expired[space.index[m]] += p
+        q_dp, mass = delay.q_values(scene.ego_s, scene.ego_v, pred, belief, expired, 0.0)
+        q_all = exhaustive_unobserved(ref, worlds + just, scene.ego_s, scene.ego_v, pred)
+        assert mass == pytest.approx(sum(p for _, p in worlds + just))
+        np.testing.assert_allclose(q_dp, q_all, rtol=1e-9, atol=1e-6, err_msg=f"scene {i}")
+
+
+def test_collision_penalty_makes_takeover_emerge() -> None:
+    """A blind driver 3 m behind a stopped car at 12 m/s: only a take-over avoids contact."""
+    fast, ref, space = searchers(10)
+    rng = np.random.default_rng(0)
+    scene, sc, t = random_scene(rng)
+    import dataclasses
+
+    scene = dataclasses.replace(scene, ego_v=12.0, s=np.array([100.0 + 16.0, 300.0, 80.0]),
+                                v=np.array([0.0, 11.0, 12.0]), y=np.full(3, -4.8),
+                                vy=np.zeros(3), a=np.zeros(3))
+    pred = make_predictor("constant_velocity", sc).predict(scene, 0.0, 50, 0.1)
+    q, seq = fast.q_values(scene.ego_s, scene.ego_v, pred, [space.index[BLIND]])
+    assert int(np.argmax(q[0])) == 4  # takeover
+    assert np.all(np.isfinite(q)) and q[0, 0] < -1e11  # no warning: the collision's price
