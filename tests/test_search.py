@@ -3,6 +3,8 @@ the tree's choice is the optimum over every warning sequence under its own simpl
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from reference_search import ReferenceSearch, exhaustive_unobserved
@@ -96,15 +98,14 @@ def test_delay_aware_dynamic_program_equals_exhaustive_search(horizon, T_D_steps
 
 def test_collision_penalty_makes_takeover_emerge() -> None:
     """A blind driver 3 m behind a stopped car at 12 m/s: only a take-over avoids contact."""
-    fast, ref, space = searchers(10)
+    fast, _, space = searchers(10)
     rng = np.random.default_rng(0)
-    scene, sc, t = random_scene(rng)
-    import dataclasses
+    scene, sc, _ = random_scene(rng)
 
     scene = dataclasses.replace(scene, ego_v=12.0, s=np.array([100.0 + 16.0, 300.0, 80.0]),
                                 v=np.array([0.0, 11.0, 12.0]), y=np.full(3, -4.8),
                                 vy=np.zeros(3), a=np.zeros(3))
     pred = make_predictor("constant_velocity", sc).predict(scene, 0.0, 50, 0.1)
-    q, seq = fast.q_values(scene.ego_s, scene.ego_v, pred, [space.index[BLIND]])
+    q, _ = fast.q_values(scene.ego_s, scene.ego_v, pred, [space.index[BLIND]])
     assert int(np.argmax(q[0])) == 4  # takeover
     assert np.all(np.isfinite(q)) and q[0, 0] < -1e11  # no warning: the collision's price
