@@ -154,7 +154,7 @@ def test_cli_bad_inputs_are_one_line_and_exit_2(tmp_path: Path, capsys) -> None:
     cases = [
         (["run", str(tmp_path / "nope.yaml"), "--method", "none", "--out", str(tmp_path)],
          "nope.yaml: file not found"),
-        ([*base, "--method", "mdp"], "unknown method 'mdp'; available: none, schedule"),
+        ([*base, "--method", "magic"], "unknown method 'magic'; available: none, schedule"),
         ([*base, "--method", "none", "--set", "planner.horizn=3"], "planner.horizn: unknown key"),
         ([*base, "--method", "none", "--set", "planner.horizon=-1"], "must be in [1, inf)"),
         ([*base, "--method", "none", "--set", "scenario.ego.sped=3"], "ego.sped: unknown key"),
