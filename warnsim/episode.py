@@ -20,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -29,6 +30,7 @@ from warnsim.config import Config, ConfigError
 from warnsim.driver import DriverModel, GroundTruthDriver, seconds_to_steps
 from warnsim.estimator import BeliefFilter
 from warnsim.methods import EpisodeContext, Observation, WarningMethod
+from warnsim.metrics import episode_measures
 from warnsim.modes import ModeSpace
 from warnsim.rewards import trajectory_reward
 from warnsim.scenario import Scenario
@@ -39,7 +41,7 @@ from warnsim.warning import WarningLevel
 EPISODE_COLUMNS = (
     "scenario", "method", "d_gap", "seed", "collided", "collision_time", "reward_traj",
     "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover", "min_gap", "min_ttc",
-    "max_decel", "first_warning_time",
+    "max_decel", "first_warning_time", "max_jerk", "min_thw", "max_drac",
 )
 STEP_COLUMNS = ("t", "ego_s", "ego_v", "ego_a", "leader_id", "gap", "rel_speed", "ttc",
                 "true_mode", "warning")
@@ -74,8 +76,11 @@ class EpisodeResult:
 
 
 def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed: int,
-                d_gap: float | None = None, record_steps: bool = True) -> EpisodeResult:
-    """Run one closed-loop episode in SUMO; deterministic given ``seed``."""
+                d_gap: float | None = None, record_steps: bool = True,
+                sumo_args: Sequence[str] = ()) -> EpisodeResult:
+    """Run one closed-loop episode in SUMO; deterministic given ``seed``.
+
+    ``sumo_args`` are appended to SUMO's command line (e.g. to attach an SSM device)."""
     wall0 = time.perf_counter()
     if d_gap is not None:
         scenario = scenario.with_gap(d_gap)
@@ -96,18 +101,22 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     decisions: list[dict[str, Any]] = []
     counts = dict.fromkeys(WarningLevel, 0)
     reward = warning_cost = 0.0
-    min_gap = min_ttc = math.inf
-    max_decel = 0.0
+    gaps: list[float] = []
+    speeds: list[float] = []
+    lead_speeds: list[float] = []
+    accels: list[float] = []
     first_warning = math.nan
     collision_time = math.nan
 
-    with SumoWorld(scenario, seed) as world:
+    with SumoWorld(scenario, seed, extra_args=sumo_args) as world:
         scene = world.reset()
         for k in range(scenario.n_steps):
             t = round(k * dt, 9)
             li, gap, v_lead = scene.leader()
             ttc = time_to_collision(gap, scene.ego_v, v_lead)
-            min_gap, min_ttc = min(min_gap, gap), min(min_ttc, ttc)
+            gaps.append(gap)
+            speeds.append(scene.ego_v)
+            lead_speeds.append(v_lead)
             warning = WarningLevel.none
             decided = k % every == 0
             if decided:
@@ -141,13 +150,16 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             belief.observe_step(v, gap, v_lead, a_applied)
             driver.advance()
             reward += float(trajectory_reward(v, a_applied, rp))
-            max_decel = max(max_decel, -a_applied)
+            accels.append(a_applied)
             if world.ego_collided:
                 collision_time = round((k + 1) * dt, 9)
                 break
-        li, gap, v_lead = scene.leader()
-        min_gap = min(min_gap, gap)
-        min_ttc = min(min_ttc, time_to_collision(gap, scene.ego_v, v_lead))
+        _, gap, v_lead = scene.leader()  # the final state counts for the gap measures
+        gaps.append(gap)
+        speeds.append(scene.ego_v)
+        lead_speeds.append(v_lead)
+    measures = episode_measures(np.array(gaps), np.array(speeds), np.array(lead_speeds),
+                                np.array(accels), dt)
 
     summary = {
         "scenario": scenario.name, "method": method.name, "d_gap": scenario.dangerous.d_gap,
@@ -155,8 +167,10 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
         "collision_time": collision_time, "reward_traj": reward, "warning_cost": warning_cost,
         "n_text": counts[WarningLevel.text], "n_voice": counts[WarningLevel.voice],
         "n_alarm": counts[WarningLevel.alarm], "n_takeover": counts[WarningLevel.takeover],
-        "min_gap": min_gap, "min_ttc": min_ttc, "max_decel": max_decel,
-        "first_warning_time": first_warning,
+        "min_gap": measures["min_gap"], "min_ttc": measures["min_ttc"],
+        "max_decel": measures["max_decel"], "first_warning_time": first_warning,
+        "max_jerk": measures["max_jerk"], "min_thw": measures["min_thw"],
+        "max_drac": measures["max_drac"],
     }
     return EpisodeResult(summary, steps, nominal.labels, decisions,
                          time.perf_counter() - wall0)

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from xml.etree import ElementTree
 from xml.sax.saxutils import quoteattr
@@ -85,9 +86,10 @@ class SumoWorld:
     vehicle's script and steps SUMO once. ``close()`` always closes the simulation.
     """
 
-    def __init__(self, scenario: Scenario, seed: int, workdir: str | os.PathLike | None = None
-                 ) -> None:
+    def __init__(self, scenario: Scenario, seed: int, workdir: str | os.PathLike | None = None,
+                 extra_args: Sequence[str] = ()) -> None:
         self.sc = scenario
+        self.extra_args = list(extra_args)
         self.seed = int(seed) % (2**31 - 1)
         self.dt = scenario.step_length
         self._tmp = None if workdir else tempfile.TemporaryDirectory(prefix="warnsim-")
@@ -145,7 +147,7 @@ class SumoWorld:
         m = self.sc.dangerous.manoeuvre
         if m.type == "cut_in":
             args += ["--lanechange.duration", repr(m.duration)]
-        return args
+        return args + self.extra_args
 
     def reset(self) -> Scene:
         global _open_world

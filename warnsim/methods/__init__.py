@@ -6,6 +6,7 @@ from collections.abc import Callable
 from typing import Any
 
 from warnsim.methods.base import EpisodeContext, Observation, WarningMethod
+from warnsim.methods.baselines import RuleReissue, RuleWarning, TtcReissue, TtcWarning
 from warnsim.methods.planners import (
     ApproximatePOMDP,
     DelayAwarePOMDP,
@@ -24,6 +25,10 @@ METHODS: dict[str, Factory] = {
     "pomdp": lambda **_: ApproximatePOMDP(),
     "mdp_true": lambda **_: TrueStateMDP(),
     "pomdp_delay": lambda **_: DelayAwarePOMDP(),
+    "ttc": lambda **_: TtcWarning(),
+    "rule": lambda **_: RuleWarning(),
+    "ttc_reissue": lambda **_: TtcReissue(),
+    "rule_reissue": lambda **_: RuleReissue(),
 }
 
 
