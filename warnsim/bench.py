@@ -139,6 +139,38 @@ def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
     return out
 
 
+def bench_sweep(seeds: int | None = None, repeats: int = 3) -> dict[str, Any]:
+    """Episodes per second of ``runners/bench.yaml`` with 1 and with 2 workers (pool start
+    included), each into a fresh temporary directory; the files must be identical.
+
+    The two settings alternate ``repeats`` times and each keeps its best rate: on a shared
+    machine, the best of several runs is the least disturbed by other load."""
+    import io
+    import tempfile
+
+    from warnsim.experiment import load_experiment
+    from warnsim.methods import METHODS
+    from warnsim.sweep import sweep
+
+    exp = load_experiment(ROOT / "runners" / "bench.yaml", seeds, METHODS)
+    out: dict[str, Any] = {"episodes": len(exp.episodes())}
+    files = []
+    with tempfile.TemporaryDirectory() as tmp:
+        sweep(exp, Path(tmp) / "warm", workers=1, progress=io.StringIO())  # compile, cache
+        for rep in range(repeats):
+            for workers in (1, 2):
+                target = Path(tmp) / f"w{workers}_{rep}"
+                t0 = time.perf_counter()
+                sweep(exp, target, workers=workers, progress=io.StringIO())
+                rate = out["episodes"] / (time.perf_counter() - t0)
+                key = f"eps_per_s_{workers}"
+                out[key] = max(out.get(key, 0.0), rate)
+                files.append((target / "episodes.csv").read_bytes())
+    out["scaling"] = out["eps_per_s_2"] / out["eps_per_s_1"]
+    out["identical"] = all(f == files[0] for f in files)
+    return out
+
+
 def run(what: str, as_json: bool, n: int | None = None) -> int:
     if what == "episode":
         res = bench_episode(n or 200)
@@ -175,4 +207,14 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
             print(f"  reference (plain loops, mdp tree) p50 {res['reference_p50_ms']:.2f} ms: "
                   f"fast mdp is {res['speedup_vs_reference']:.0f}x faster")
         return 0
-    raise ValueError(f"unknown benchmark {what!r}; available: episode, planner")
+    if what == "sweep":
+        res = bench_sweep(n)
+        if as_json:
+            print(json.dumps({k: res[k] for k in ("eps_per_s_1", "eps_per_s_2", "scaling")}))
+        else:
+            print(f"warnsim bench sweep: runners/bench.yaml, {res['episodes']} episodes")
+            print(f"  1 worker : {res['eps_per_s_1']:.1f} episodes/s")
+            print(f"  2 workers: {res['eps_per_s_2']:.1f} episodes/s")
+            print(f"  scaling {res['scaling']:.2f}; identical episodes.csv: {res['identical']}")
+        return 0
+    raise ValueError(f"unknown benchmark {what!r}; available: episode, planner, sweep")

@@ -6,7 +6,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from warnsim.config import ConfigError, dump_yaml, load_config, parse_override
+from warnsim.config import ConfigError, dump_yaml, load_config, parse_override, split_overrides
 
 
 class UsageError(Exception):
@@ -21,17 +21,6 @@ def _overrides(items: Sequence[str] | None) -> dict:
     return out
 
 
-def _split_overrides(items: Sequence[str] | None) -> tuple[dict, dict]:
-    """``--set`` values: ``scenario.*`` paths go to the scenario, the rest to the config."""
-    cfg_over, sc_over = {}, {}
-    for key, value in _overrides(items).items():
-        if key.startswith("scenario."):
-            sc_over[key[len("scenario."):]] = value
-        else:
-            cfg_over[key] = value
-    return cfg_over, sc_over
-
-
 def _cmd_run(ns: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -41,7 +30,7 @@ def _cmd_run(ns: argparse.Namespace) -> int:
     from warnsim.outputs import write_decisions, write_episodes, write_steps
     from warnsim.scenario import load_scenario
 
-    cfg_over, sc_over = _split_overrides(ns.set)
+    cfg_over, sc_over = split_overrides(_overrides(ns.set))
     scenario = load_scenario(ns.scenario, sc_over)
     if ns.gap is not None:
         scenario = scenario.with_gap(ns.gap)
@@ -69,6 +58,17 @@ def _cmd_run(ns: argparse.Namespace) -> int:
           f"warnings={s['n_text']}/{s['n_voice']}/{s['n_alarm']}/{s['n_takeover']} "
           f"(text/voice/alarm/takeover) -> {out}")
     return 0
+
+
+def _cmd_sweep(ns: argparse.Namespace) -> int:
+    from warnsim.sweep import run_cli
+
+    if ns.workers is not None and ns.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {ns.workers}")
+    if ns.seeds is not None and ns.seeds < 1:
+        raise UsageError(f"--seeds must be >= 1, got {ns.seeds}")
+    return run_cli(ns.experiment, ns.out, ns.workers, ns.executor, ns.scheduler, ns.seeds,
+                   ns.resume, ns.steps)
 
 
 def _cmd_bench(ns: argparse.Namespace) -> int:
@@ -105,10 +105,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--schedule", help="for --method schedule: TIME:WARNING[,TIME:WARNING...]")
     p.set_defaults(func=_cmd_run)
 
+    p = sub.add_parser("sweep", help="run every episode of an experiment YAML")
+    p.add_argument("experiment", metavar="EXPERIMENT_YAML")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--workers", type=int, help="worker processes (default: the CPU count)")
+    p.add_argument("--executor", choices=["process", "dask"], default="process")
+    p.add_argument("--scheduler", help="with --executor dask: a running scheduler's address, "
+                   "e.g. tcp://host:8786 (default: a LocalCluster)")
+    p.add_argument("--seeds", type=int, help="replicates per grid point (overrides the file)")
+    p.add_argument("--resume", action="store_true", help="complete an interrupted sweep")
+    p.add_argument("--steps", action="store_true", help="also write each episode's steps.csv")
+    p.set_defaults(func=_cmd_sweep)
+
     p = sub.add_parser("bench", help="benchmarks that print figures")
-    p.add_argument("what", choices=["episode", "planner"])
+    p.add_argument("what", choices=["episode", "planner", "sweep"])
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
-    p.add_argument("-n", type=int, help="repetitions (default: the benchmark's own)")
+    p.add_argument("-n", type=int, help="repetitions, or seeds for sweep (default: the "
+                   "benchmark's own)")
     p.set_defaults(func=_cmd_bench)
     return parser
 

@@ -629,6 +629,19 @@ def _deepcopy(v: Any) -> Any:
     return v
 
 
+def split_overrides(overrides: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Dotted-path overrides split in two: ``scenario.*`` paths (prefix removed) go to the
+    scenario, every other path to the run configuration."""
+    cfg_over: dict[str, Any] = {}
+    sc_over: dict[str, Any] = {}
+    for key, value in overrides.items():
+        if key.startswith("scenario."):
+            sc_over[key[len("scenario."):]] = value
+        else:
+            cfg_over[key] = value
+    return cfg_over, sc_over
+
+
 def read_yaml(path: str | Path) -> Any:
     """YAML from a file; a missing file or a syntax error is a :class:`ConfigError`."""
     p = Path(path)

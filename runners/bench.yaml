@@ -1,0 +1,9 @@
+# The fixed experiment of `warnsim bench sweep`: 200 episodes of the searcher and a baseline.
+name: bench
+seed: 11
+seeds: 50
+scenarios:
+  - ../sumo_scenarios/hard_brake/scenario.yaml
+  - ../sumo_scenarios/cut_in/scenario.yaml
+gaps: [13.5]
+methods: [pomdp, rule_reissue]

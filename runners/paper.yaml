@@ -1,0 +1,12 @@
+# The paper's closed-loop experiment (section VI): both scenarios, the three gaps, 200
+# drivers per cell, the paper's methods, our delay-aware and oracle searchers, and the two
+# baselines in both their escalating and re-issuing forms.
+name: paper
+description: Tables II and III of the paper, reproduced and extended
+seed: 2026
+seeds: 200
+scenarios:
+  - ../sumo_scenarios/hard_brake/scenario.yaml
+  - ../sumo_scenarios/cut_in/scenario.yaml
+gaps: [8.5, 13.5, 18.5]
+methods: [mdp, pomdp, pomdp_delay, mdp_true, ttc, rule, ttc_reissue, rule_reissue]

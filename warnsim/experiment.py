@@ -1,0 +1,208 @@
+"""Experiments are data: a YAML file naming scenarios, gaps, methods, seeds and a grid.
+
+```yaml
+name: paper
+seed: 2026                      # experiment seed; every episode's seed derives from it
+seeds: 200                      # replicates per grid point (or seed_list: [3, 17, ...])
+scenarios: [../sumo_scenarios/hard_brake/scenario.yaml]   # relative to this file
+gaps: [8.5, 13.5, 18.5]
+methods: [mdp, pomdp, ttc]
+config: null                    # a base configuration YAML (relative), or null: defaults
+set: {planner.horizon: 10}      # fixed overrides by dotted path (scenario.* for scenarios)
+grid: {driver.T_D: [0.8, 1.0]}  # the cross product of these values is swept
+method_set:                     # overrides for one method only
+  pomdp_delay: {planner.collision_penalty: 1.0e12}
+```
+
+An episode's seed is derived from the experiment seed, the scenario, the gap, the grid point
+and the replicate -- not from the method, so every method meets the same drivers (paired
+comparisons), and not from the order or the worker that runs it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from warnsim.config import ConfigError, read_yaml
+
+_KEYS = ("name", "seed", "seeds", "seed_list", "scenarios", "gaps", "methods", "config",
+         "set", "grid", "method_set", "description")
+
+
+@dataclass(frozen=True)
+class EpisodeSpec:
+    """One episode of a sweep; ``key`` orders ``episodes.csv`` canonically."""
+
+    index: int
+    scenario_path: str
+    scenario: str
+    d_gap: float
+    method: str
+    grid: tuple[tuple[str, Any], ...]
+    replicate: int
+    seed: int
+
+    @property
+    def key(self) -> str:
+        grid = ",".join(f"{k}={v!r}" for k, v in self.grid)
+        return f"{self.scenario}|{self.d_gap!r}|{grid}|{self.method}|{self.replicate}"
+
+    @property
+    def file_stem(self) -> str:
+        digest = hashlib.sha256(self.key.encode()).hexdigest()[:10]
+        return f"{self.scenario}_{self.d_gap:g}_{self.method}_{self.replicate:04d}_{digest}"
+
+
+@dataclass(frozen=True)
+class Experiment:
+    name: str
+    path: str
+    seed: int
+    replicates: tuple[int, ...]
+    scenarios: tuple[str, ...]
+    gaps: tuple[float, ...]
+    methods: tuple[str, ...]
+    config: str | None
+    fixed: tuple[tuple[str, Any], ...]
+    grid: tuple[tuple[str, tuple[Any, ...]], ...]
+    method_set: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = field(default=())
+
+    @property
+    def grid_keys(self) -> tuple[str, ...]:
+        return tuple(k for k, _ in self.grid)
+
+    def grid_points(self) -> list[tuple[tuple[str, Any], ...]]:
+        if not self.grid:
+            return [()]
+        keys = self.grid_keys
+        return [tuple(zip(keys, values, strict=True))
+                for values in itertools.product(*(v for _, v in self.grid))]
+
+    def overrides(self, method: str, grid: tuple[tuple[str, Any], ...]) -> dict[str, Any]:
+        """All dotted-path overrides of one episode: fixed, then per-method, then the grid."""
+        out = dict(self.fixed)
+        out.update(dict(dict(self.method_set).get(method, ())))
+        out.update(dict(grid))
+        return out
+
+    def episodes(self) -> list[EpisodeSpec]:
+        specs = []
+        for sc_path in self.scenarios:
+            sc_name = scenario_name(sc_path)
+            for gap in self.gaps:
+                for grid in self.grid_points():
+                    for method in self.methods:
+                        for rep in self.replicates:
+                            specs.append(EpisodeSpec(len(specs), sc_path, sc_name, gap, method,
+                                                     grid, rep, episode_seed(
+                                                         self.seed, sc_name, gap, grid, rep)))
+        return specs
+
+    def to_yaml(self) -> dict[str, Any]:
+        return {"name": self.name, "seed": self.seed, "seed_list": list(self.replicates),
+                "scenarios": list(self.scenarios), "gaps": list(self.gaps),
+                "methods": list(self.methods), "config": self.config, "set": dict(self.fixed),
+                "grid": {k: list(v) for k, v in self.grid},
+                "method_set": {m: dict(o) for m, o in self.method_set}}
+
+
+def episode_seed(exp_seed: int, scenario: str, d_gap: float, grid: tuple, replicate: int
+                 ) -> int:
+    """A 31-bit seed from the experiment seed and the episode's grid point (stable hash)."""
+    text = f"{exp_seed}|{scenario}|{d_gap!r}|{grid!r}|{replicate}"
+    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "little") & 0x7FFFFFFF
+
+
+def scenario_name(path: str) -> str:
+    data = yaml.safe_load(Path(path).read_text())
+    return str(data.get("name", Path(path).parent.name)) if isinstance(data, dict) else \
+        Path(path).parent.name
+
+
+def _as_list(value: Any, path: str, source: str) -> list[Any]:
+    if not isinstance(value, list) or not value:
+        raise ConfigError(source, path, f"must be a non-empty list, got {value!r}")
+    return value
+
+
+def load_experiment(path: str | Path, seeds: int | None = None,
+                    known_methods: Mapping[str, Any] | None = None) -> Experiment:
+    """Load and check an experiment; ``seeds`` overrides the number of replicates."""
+    p = Path(path)
+    src = str(p)
+    data = read_yaml(p)
+    if not isinstance(data, Mapping):
+        raise ConfigError(src, "", "top level must be a mapping")
+    for key in data:
+        if key not in _KEYS:
+            raise ConfigError(src, str(key), f"unknown key; allowed: {', '.join(_KEYS)}")
+    for key in ("scenarios", "gaps", "methods"):
+        if key not in data:
+            raise ConfigError(src, key, "required")
+    base = p.parent
+    scenarios = []
+    for i, s in enumerate(_as_list(data["scenarios"], "scenarios", src)):
+        sp = (base / str(s)).resolve()
+        if not sp.is_file():
+            raise ConfigError(src, f"scenarios.{i}", f"scenario file {sp} not found")
+        scenarios.append(str(sp))
+    gaps = []
+    for i, g in enumerate(_as_list(data["gaps"], "gaps", src)):
+        if isinstance(g, bool) or not isinstance(g, (int, float)) or g < 0:
+            raise ConfigError(src, f"gaps.{i}", f"must be a number >= 0 m, got {g!r}")
+        gaps.append(float(g))
+    methods = [str(m) for m in _as_list(data["methods"], "methods", src)]
+    if known_methods is not None:
+        for i, m in enumerate(methods):
+            if m not in known_methods:
+                raise ConfigError(src, f"methods.{i}", f"unknown method {m!r}; available: "
+                                  f"{', '.join(known_methods)}")
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ConfigError(src, "seed", f"must be an integer >= 0, got {seed!r}")
+    if seeds is not None:
+        replicates = tuple(range(seeds))
+    elif "seed_list" in data:
+        lst = _as_list(data["seed_list"], "seed_list", src)
+        if any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in lst):
+            raise ConfigError(src, "seed_list", "must be integers >= 0")
+        replicates = tuple(lst)
+    else:
+        n = data.get("seeds", 1)
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise ConfigError(src, "seeds", f"must be an integer >= 1, got {n!r}")
+        replicates = tuple(range(n))
+    config = data.get("config")
+    if config is not None:
+        cp = (base / str(config)).resolve()
+        if not cp.is_file():
+            raise ConfigError(src, "config", f"configuration file {cp} not found")
+        config = str(cp)
+    fixed = data.get("set") or {}
+    grid = data.get("grid") or {}
+    method_set = data.get("method_set") or {}
+    for key, section in (("set", fixed), ("grid", grid), ("method_set", method_set)):
+        if not isinstance(section, Mapping):
+            raise ConfigError(src, key, "must be a mapping of dotted paths")
+    for k, v in grid.items():
+        _as_list(v, f"grid.{k}", src)
+    for m, over in method_set.items():
+        if m not in methods:
+            raise ConfigError(src, f"method_set.{m}", f"is not one of the experiment's methods "
+                              f"({', '.join(methods)})")
+        if not isinstance(over, Mapping):
+            raise ConfigError(src, f"method_set.{m}", "must be a mapping of dotted paths")
+    return Experiment(
+        name=str(data.get("name", p.stem)), path=src, seed=seed, replicates=replicates,
+        scenarios=tuple(scenarios), gaps=tuple(gaps), methods=tuple(methods), config=config,
+        fixed=tuple((str(k), v) for k, v in fixed.items()),
+        grid=tuple((str(k), tuple(v)) for k, v in grid.items()),
+        method_set=tuple((str(m), tuple((str(k), v) for k, v in o.items()))
+                         for m, o in method_set.items()))

@@ -1,0 +1,337 @@
+"""Batch sweeps: every episode of an experiment, on a process pool or a Dask cluster.
+
+Reliability: workers return finished chunks of episodes; the parent alone writes them, each
+chunk as its own part file (written to a temporary name, fsynced, renamed), so an interrupt
+or a killed process never leaves a half-written result. ``--resume`` reads the parts and
+runs only the episodes that are missing (failed ones are tried again). ``episodes.csv`` is
+rebuilt from the parts in the experiment's canonical order at the end of every run, so the
+same experiment gives the same bytes whatever the number of workers, the executor, or how
+often it was interrupted.
+
+An episode that raises (a SUMO error, a bad grid value) becomes a row of ``failures.csv``
+with its message; the sweep goes on, and the exit status says that something failed.
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import io
+import math
+import multiprocessing
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from pathlib import Path
+from typing import Any, TextIO
+
+from warnsim.config import ConfigError, dump_yaml, load_config, split_overrides, to_plain
+from warnsim.experiment import EpisodeSpec, Experiment, load_experiment
+from warnsim.outputs import fmt
+
+PARTS = "parts"
+FAILURE_COLUMNS = ("scenario", "d_gap", "method", "replicate", "seed", "error")
+
+
+class SweepInterruptedError(Exception):
+    """Raised by the SIGTERM handler so that a terminated sweep stops like Ctrl-C."""
+
+
+def episode_columns(exp: Experiment) -> list[str]:
+    from warnsim.episode import EPISODE_COLUMNS
+
+    return [*EPISODE_COLUMNS, *exp.grid_keys, "replicate"]
+
+
+# --------------------------------------------------------------------------- worker side
+
+
+@functools.lru_cache(maxsize=64)
+def _load(exp_config: str | None, scenario_path: str, overrides: tuple) -> tuple[Any, Any]:
+    from warnsim.scenario import load_scenario
+
+    cfg_over, sc_over = split_overrides(dict(overrides))
+    return load_scenario(scenario_path, sc_over), load_config(exp_config, cfg_over)
+
+
+def run_one(exp: Experiment, spec: EpisodeSpec, steps_dir: str | None) -> dict[str, Any]:
+    """One episode of the sweep, as its ``episodes.csv`` row (formatted cells)."""
+    from warnsim.episode import run_episode
+    from warnsim.methods import make_method
+    from warnsim.outputs import write_steps
+
+    overrides = tuple(sorted(exp.overrides(spec.method, spec.grid).items(), key=str))
+    scenario, cfg = _load(exp.config, spec.scenario_path, overrides)
+    result = run_episode(scenario, cfg, make_method(spec.method), seed=spec.seed,
+                         d_gap=spec.d_gap, record_steps=steps_dir is not None)
+    if steps_dir is not None:
+        write_steps(Path(steps_dir) / f"{spec.file_stem}.csv", result)
+    row = dict(result.summary)
+    row.update(dict(spec.grid))
+    row["replicate"] = spec.replicate
+    return row
+
+
+def run_chunk(exp: Experiment, specs: Sequence[EpisodeSpec], steps_dir: str | None
+              ) -> tuple[list[tuple[str, list[str]]], list[tuple[str, list[str]]]]:
+    """Run episodes; returns ``(done, failed)`` as (episode key, formatted cells) lists."""
+    columns = episode_columns(exp)
+    done, failed = [], []
+    for spec in specs:
+        try:
+            row = run_one(exp, spec, steps_dir)
+        except Exception as exc:
+            message = " ".join(f"{type(exc).__name__}: {exc}".split())
+            cells = [fmt(v) for v in (spec.scenario, spec.d_gap, spec.method, spec.replicate,
+                                      spec.seed, message)]
+            failed.append((spec.key, [*(fmt(v) for _, v in spec.grid), *cells]))
+            continue
+        done.append((spec.key, [fmt(row.get(c, "")) for c in columns]))
+    return done, failed
+
+
+def _init_worker() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides what an interrupt does
+
+
+# --------------------------------------------------------------------------- parent side
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w", newline="") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+    fd = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _csv_text(header: Sequence[str], rows: Iterator[Sequence[str]] | list) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def _read_parts(parts: Path, suffix: str) -> dict[str, list[str]]:
+    out: dict[str, list[str]] = {}
+    for f in sorted(parts.glob(f"*{suffix}")):
+        with f.open(newline="") as fh:
+            reader = csv.reader(fh)
+            next(reader, None)
+            for row in reader:
+                out[row[0]] = row[1:]
+    return out
+
+
+class Progress:
+    """A progress bar on a terminal; plain periodic lines otherwise."""
+
+    def __init__(self, total: int, done: int, stream: TextIO, every_s: float = 10.0) -> None:
+        self.total, self.start_done, self.stream = total, done, stream
+        self.t0 = time.monotonic()
+        self.last = 0.0
+        self.every_s = every_s
+        self.tty = stream.isatty()
+
+    def update(self, done: int, failed: int, final: bool = False) -> None:
+        now = time.monotonic()
+        if not final and not self.tty and now - self.last < self.every_s:
+            return
+        if not final and self.tty and now - self.last < 0.2:
+            return
+        self.last = now
+        ran = done - self.start_done
+        rate = ran / (now - self.t0) if now > self.t0 else 0.0
+        eta = (self.total - done) / rate if rate > 0 else math.inf
+        eta_s = "--" if not math.isfinite(eta) else f"{int(eta // 60)}m{int(eta % 60):02d}s"
+        text = (f"{done}/{self.total} episodes, {rate:.1f}/s, ETA {eta_s}, "
+                f"failures {failed}")
+        if self.tty:
+            width = 30
+            filled = int(width * done / max(self.total, 1))
+            self.stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {text}")
+            if final:
+                self.stream.write("\n")
+        else:
+            self.stream.write(f"sweep: {text}\n")
+        self.stream.flush()
+
+
+def _chunks(specs: list[EpisodeSpec], workers: int) -> list[list[EpisodeSpec]]:
+    size = max(1, min(25, math.ceil(len(specs) / max(1, workers * 8))))
+    return [specs[i:i + size] for i in range(0, len(specs), size)]
+
+
+def _default_workers() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def sweep(exp: Experiment, out: str | os.PathLike, *, workers: int | None = None,
+          executor: str = "process", scheduler: str | None = None, resume: bool = False,
+          steps: bool = False, progress: TextIO | None = None) -> dict[str, Any]:
+    """Run (or resume) a sweep into ``out``; returns counts. See the module doc."""
+    out = Path(out)
+    parts = out / PARTS
+    if parts.exists() and any(parts.iterdir()) and not resume:
+        raise ConfigError(str(out), "", "holds results of a sweep already: pass --resume to "
+                          "complete it, or choose another --out")
+    parts.mkdir(parents=True, exist_ok=True)
+    steps_dir = str(out / "steps") if steps else None
+    if steps_dir:
+        Path(steps_dir).mkdir(exist_ok=True)
+    _write_atomic(out / "experiment.yaml", dump_yaml(exp.to_yaml()))
+    _write_method_configs(exp, out)
+    specs = exp.episodes()
+    for f in parts.glob("*.failures.csv"):  # failed episodes are tried again
+        f.unlink()
+    done_keys = set(_read_parts(parts, ".done.csv"))
+    todo = [s for s in specs if s.key not in done_keys]
+    workers = workers or _default_workers()
+    stream = progress if progress is not None else sys.stderr
+    bar = Progress(len(specs), len(specs) - len(todo), stream)
+    columns = episode_columns(exp)
+    state = {"done": len(specs) - len(todo), "failed": 0, "chunk": 0}
+
+    def store(result: tuple[list, list]) -> None:
+        done, failed = result
+        state["chunk"] += 1
+        stem = f"{os.getpid()}_{time.time_ns()}_{state['chunk']:06d}"
+        if done:
+            _write_atomic(parts / f"{stem}.done.csv",
+                          _csv_text(["episode_key", *columns], ([k, *c] for k, c in done)))
+        if failed:
+            _write_atomic(parts / f"{stem}.failures.csv",
+                          _csv_text(["episode_key", *exp.grid_keys, *FAILURE_COLUMNS],
+                                    ([k, *c] for k, c in failed)))
+        state["done"] += len(done) + len(failed)
+        state["failed"] += len(failed)
+        bar.update(state["done"], state["failed"])
+
+    interrupted = False
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        if todo:
+            chunks = _chunks(todo, workers)
+            if executor == "dask":
+                _run_dask(exp, chunks, steps_dir, workers, scheduler, store)
+            elif executor == "process":
+                _run_pool(exp, chunks, steps_dir, workers, store)
+            else:
+                raise ConfigError("--executor", "", f"must be process or dask, got {executor!r}")
+    except (KeyboardInterrupt, SweepInterruptedError):
+        interrupted = True
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        n_rows, n_failed = merge(exp, out)
+        bar.update(state["done"], n_failed, final=True)
+    return {"episodes": len(specs), "written": n_rows, "failed": n_failed,
+            "interrupted": interrupted}
+
+
+def _raise_interrupt(signum: int, frame: Any) -> None:
+    raise SweepInterruptedError()
+
+
+def _run_pool(exp: Experiment, chunks: list, steps_dir: str | None, workers: int,
+              store: Callable[[tuple[list, list]], None]) -> None:
+    if workers == 1:  # in this process: no pickling, and one SUMO at a time anyway
+        for chunk in chunks:
+            store(run_chunk(exp, chunk, steps_dir))
+        return
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    ctx = multiprocessing.get_context(method)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker)
+    try:
+        pending = {pool.submit(run_chunk, exp, chunk, steps_dir) for chunk in chunks}
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                store(fut.result())
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _run_dask(exp: Experiment, chunks: list, steps_dir: str | None, workers: int,
+              scheduler: str | None, store: Callable[[tuple[list, list]], None]) -> None:
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise ConfigError("--executor", "dask", "needs Dask: pip install 'warnsim[dask]'"
+                          ) from None
+    cluster = None
+    if scheduler:
+        client = Client(scheduler)
+    else:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    try:
+        futures = [client.submit(run_chunk, exp, chunk, steps_dir, pure=False)
+                   for chunk in chunks]
+        for fut in as_completed(futures):
+            store(fut.result())
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def merge(exp: Experiment, out: Path) -> tuple[int, int]:
+    """Rebuild ``episodes.csv`` and ``failures.csv`` from the parts, in canonical order."""
+    parts = out / PARTS
+    order = {s.key: s.index for s in exp.episodes()}
+    done = _read_parts(parts, ".done.csv")
+    failed = _read_parts(parts, ".failures.csv")
+    rows = sorted((order[k], cells) for k, cells in done.items() if k in order)
+    fails = sorted((order[k], cells) for k, cells in failed.items()
+                   if k in order and k not in done)
+    _write_atomic(out / "episodes.csv", _csv_text(episode_columns(exp), (c for _, c in rows)))
+    _write_atomic(out / "failures.csv", _csv_text([*exp.grid_keys, *FAILURE_COLUMNS],
+                                                  (c for _, c in fails)))
+    return len(rows), len(fails)
+
+
+def _write_method_configs(exp: Experiment, out: Path) -> None:
+    """Each method's configuration (before the grid and the scenario resolve it)."""
+    cdir = out / "configs"
+    cdir.mkdir(exist_ok=True)
+    for method in exp.methods:
+        over = dict(exp.fixed)
+        over.update(dict(dict(exp.method_set).get(method, ())))
+        cfg_over, _ = split_overrides(over)
+        try:
+            text = dump_yaml(load_config(exp.config, cfg_over))
+        except ConfigError as exc:
+            text = f"# not loadable: {exc}\n"
+        _write_atomic(cdir / f"{method}.yaml", text)
+
+
+def run_cli(path: str, out: str, workers: int | None, executor: str, scheduler: str | None,
+            seeds: int | None, resume: bool, steps: bool) -> int:
+    from warnsim.methods import METHODS
+
+    exp = load_experiment(path, seeds, METHODS)
+    res = sweep(exp, out, workers=workers, executor=executor, scheduler=scheduler,
+                resume=resume, steps=steps)
+    print(f"sweep {exp.name}: {res['written']} of {res['episodes']} episodes in "
+          f"{Path(out) / 'episodes.csv'}, {res['failed']} failed"
+          + (" (interrupted: run again with --resume)" if res["interrupted"] else ""))
+    if res["interrupted"]:
+        return 130
+    return 1 if res["failed"] else 0
+
+
+__all__ = ["merge", "run_chunk", "run_cli", "sweep", "to_plain"]
