@@ -108,7 +108,7 @@ def test_bad_experiments_are_one_clear_error(tmp_path: Path) -> None:
     }
     for text, needle in cases.items():
         bad.write_text(text)
-        with pytest.raises(ConfigError, match="e.yaml") as info:
+        with pytest.raises(ConfigError, match=r"e\.yaml") as info:
             load_experiment(bad, known_methods=METHODS)
         assert needle in str(info.value)
 
