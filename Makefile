@@ -13,12 +13,11 @@ $(VENV)/.installed: pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $@
 
-# The main job. Until the paper's sweep exists, the most complete thing: closed-loop episodes
-# of both scenarios at the paper's middle gap, an unwarned BLIND driver and a take-over.
+# The main job: the paper's experiment (runners/paper.yaml: 9600 closed-loop episodes) swept
+# into results/paper/ and reported. --resume makes a second run reuse what is there.
 run: setup
-	$(BIN)/warnsim run sumo_scenarios/hard_brake/scenario.yaml --method none --gap 13.5 --seed 0 --out results/episode/hard_brake_none
-	$(BIN)/warnsim run sumo_scenarios/hard_brake/scenario.yaml --method schedule --schedule 0:takeover --gap 13.5 --seed 0 --out results/episode/hard_brake_takeover
-	$(BIN)/warnsim run sumo_scenarios/cut_in/scenario.yaml --method none --gap 13.5 --seed 0 --out results/episode/cut_in_none
+	$(BIN)/warnsim sweep runners/paper.yaml --out results/paper --resume
+	$(BIN)/warnsim report results/paper
 
 lint: setup
 	$(BIN)/ruff check .

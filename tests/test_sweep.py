@@ -79,6 +79,9 @@ def test_sigkill_mid_way_then_resume_gives_the_same_file(tmp_path: Path,
     res = sweep(load_experiment(SMOKE), out, workers=2, resume=True, progress=io.StringIO())
     assert res["written"] == 64
     assert (out / "episodes.csv").read_bytes() == reference
+    # resuming with a changed experiment would mix results: refused
+    with pytest.raises(ConfigError, match="different experiment"):
+        sweep(load_experiment(SMOKE, seeds=5), out, resume=True, progress=io.StringIO())
 
 
 def test_a_failing_episode_is_recorded_and_the_rest_complete(tmp_path: Path,

@@ -71,6 +71,15 @@ def _cmd_sweep(ns: argparse.Namespace) -> int:
                    ns.resume, ns.steps)
 
 
+def _cmd_report(ns: argparse.Namespace) -> int:
+    from warnsim.report import report
+
+    res = report(ns.dir, with_figures=not ns.no_figures)
+    print(f"report: {res['cells']} cells -> {ns.dir}/summary.csv, summary.md"
+          + (f", {len(res['figures'])} figures" if res["figures"] else ""))
+    return 0
+
+
 def _cmd_bench(ns: argparse.Namespace) -> int:
     from warnsim.bench import run
 
@@ -116,6 +125,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="complete an interrupted sweep")
     p.add_argument("--steps", action="store_true", help="also write each episode's steps.csv")
     p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser("report", help="summary tables and figures of a sweep")
+    p.add_argument("dir", metavar="DIR", help="a sweep's output directory")
+    p.add_argument("--no-figures", action="store_true", help="tables only")
+    p.set_defaults(func=_cmd_report)
 
     p = sub.add_parser("bench", help="benchmarks that print figures")
     p.add_argument("what", choices=["episode", "planner", "sweep"])

@@ -426,6 +426,8 @@ class PlannerParams:
     discount: float = _f(0.95, "discount gamma per planner step", lo=0.0, hi=1.0)
     Th_safety: float = _f(0.2, "eq. 9 threshold on b(BLIND)", lo=0.0, hi=1.0)
     collision_penalty: float = _f(1e12, "finite collision cost, charged once per branch", lo=0.0)
+    takeover_cost: float | None = _f(None, "the planner's cost of a take-over (negative); null "
+                                           "means reward.warning_cost.takeover", hi=0.0)
     belief_floor: float = _f(1e-3, "POMDP drops root modes with less belief", lo=0.0, hi=1.0)
     predictor: Predictor = _f(Predictor.oracle, "prediction model g of the other vehicles")
 

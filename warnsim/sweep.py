@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import csv
 import functools
+import hashlib
 import io
 import math
 import multiprocessing
@@ -185,10 +186,17 @@ def sweep(exp: Experiment, out: str | os.PathLike, *, workers: int | None = None
     """Run (or resume) a sweep into ``out``; returns counts. See the module doc."""
     out = Path(out)
     parts = out / PARTS
-    if parts.exists() and any(parts.iterdir()) and not resume:
+    if parts.exists() and any(parts.glob("*.done.csv")) and not resume:
         raise ConfigError(str(out), "", "holds results of a sweep already: pass --resume to "
                           "complete it, or choose another --out")
     parts.mkdir(parents=True, exist_ok=True)
+    fingerprint = hashlib.sha256(dump_yaml(exp.to_yaml()).encode()).hexdigest()
+    fp_file = parts / "experiment.sha256"
+    if fp_file.exists() and fp_file.read_text().strip() != fingerprint:
+        raise ConfigError(str(out), "", "holds parts of a different experiment (its file, "
+                          "seeds or settings changed): choose another --out, or delete "
+                          f"{parts} to start again")
+    _write_atomic(fp_file, fingerprint + "\n")
     steps_dir = str(out / "steps") if steps else None
     if steps_dir:
         Path(steps_dir).mkdir(exist_ok=True)

@@ -59,6 +59,8 @@ class TreeSearch:
         self.gamma = p.discount
         self.penalty = p.collision_penalty
         self.costs = np.array([cfg.reward.warning_cost.of(w) for w in WARNINGS])
+        if p.takeover_cost is not None:
+            self.costs[-1] = p.takeover_cost
         idm = model.idm
         rw = cfg.reward
         self.params = np.array([idm.v0, idm.T, idm.s0, idm.a, idm.b, idm.delta,

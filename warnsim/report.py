@@ -1,0 +1,324 @@
+"""Reports of a sweep: ``summary.csv``, ``summary.md`` and figures (``warnsim report DIR``).
+
+Per scenario x ``d_gap`` x grid point x method: the mean and standard deviation of
+``reward_traj`` (the paper's Table II), the mean warning counts (Table III), collision and
+take-over rates, and mean timing, TTC, deceleration and jerk. Each method's mean reward is
+compared with the best baseline of its cell (the baseline with the highest mean reward):
+the mean of the per-seed differences, paired by seed (every method of a cell meets the same
+drivers), with a 95 % confidence interval from the normal approximation
+(``1.96 sd / sqrt(n)``; 200 seeds per cell in the paper's experiment).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+BASELINES = ("ttc", "rule", "ttc_reissue", "rule_reissue")
+Z95 = 1.959963984540054
+
+SUMMARY_COLUMNS = [
+    "reward_mean", "reward_std", "n_text", "n_voice", "n_alarm", "n_takeover",
+    "collision_rate", "takeover_rate", "first_warning_time", "min_ttc", "max_decel",
+    "max_jerk", "episodes", "best_baseline", "diff_vs_best_baseline", "diff_ci_low",
+    "diff_ci_high",
+]
+
+# The paper's Tables II and III (trajectory reward mean +- std; lane-change warning counts)
+PAPER_TABLE_II = {
+    ("hard_brake", 8.5): {"mdp": (-1038.06, 7.08), "pomdp": (-1040.53, 17.14),
+                          "ttc": (-1307.50, 49.69), "rule": (-1236.61, 109.50)},
+    ("hard_brake", 13.5): {"mdp": (-762.45, 35.54), "pomdp": (-767.80, 46.17),
+                           "ttc": (-1073.82, 38.44), "rule": (-883.48, 83.61)},
+    ("hard_brake", 18.5): {"mdp": (-632.48, 43.97), "pomdp": (-628.06, 54.68),
+                           "ttc": (-757.15, 39.40), "rule": (-648.32, 76.20)},
+    ("cut_in", 8.5): {"mdp": (-1184.02, 0.28), "pomdp": (-1183.92, 0.19),
+                      "ttc": (-1411.25, 0.00), "rule": (-1411.25, 0.00)},
+    ("cut_in", 13.5): {"mdp": (-806.56, 35.88), "pomdp": (-857.77, 50.23),
+                       "ttc": (-1156.52, 64.95), "rule": (-948.64, 19.90)},
+    ("cut_in", 18.5): {"mdp": (-678.56, 30.18), "pomdp": (-678.29, 40.41),
+                       "ttc": (-873.34, 71.90), "rule": (-697.07, 72.60)},
+}
+PAPER_TABLE_III = {  # cut_in (the paper's "lane change"): text, voice, alarm, take-over
+    8.5: {"mdp": (0.00, 1.00, 1.00, 0.00), "pomdp": (0.00, 1.00, 1.07, 0.00),
+          "ttc": (0.00, 2.00, 1.00, 1.00), "rule": (0.00, 0.00, 4.00, 0.00)},
+    13.5: {"mdp": (1.00, 2.12, 0.01, 0.00), "pomdp": (2.71, 1.00, 0.51, 0.00),
+           "ttc": (1.67, 0.93, 0.94, 0.67), "rule": (0.96, 2.04, 1.04, 0.00)},
+    18.5: {"mdp": (0.00, 2.10, 0.01, 0.00), "pomdp": (0.99, 1.12, 0.13, 0.00),
+           "ttc": (0.94, 0.94, 0.94, 0.52), "rule": (3.66, 1.47, 0.01, 0.00)},
+}
+
+
+def _finite_mean(s: pd.Series) -> float:
+    v = s.to_numpy(dtype=float)
+    v = v[np.isfinite(v)]
+    return float(v.mean()) if v.size else math.nan
+
+
+def summarize(episodes: pd.DataFrame, grid_keys: list[str] | None = None) -> pd.DataFrame:
+    """The summary table of a sweep's ``episodes.csv`` (see the module doc).
+
+    ``first_warning_time`` and ``min_ttc`` are means over the episodes where they are finite
+    (an episode without a warning, or that never closes in, has none).
+    """
+    if grid_keys is None:
+        grid_keys = [c for c in episodes.columns if "." in c]
+    cell = ["scenario", "d_gap", *grid_keys]
+    keys = [*cell, "method"]
+    df = episodes.copy()
+    df["took_over"] = (df["n_takeover"] > 0).astype(float)
+    rows = []
+    for key, g in df.groupby(keys, sort=False, dropna=False):
+        rows.append({
+            **dict(zip(keys, key, strict=True)),
+            "reward_mean": g.reward_traj.mean(), "reward_std": g.reward_traj.std(ddof=0),
+            "n_text": g.n_text.mean(), "n_voice": g.n_voice.mean(),
+            "n_alarm": g.n_alarm.mean(), "n_takeover": g.n_takeover.mean(),
+            "collision_rate": g.collided.mean(), "takeover_rate": g.took_over.mean(),
+            "first_warning_time": _finite_mean(g.first_warning_time),
+            "min_ttc": _finite_mean(g.min_ttc), "max_decel": g.max_decel.mean(),
+            "max_jerk": g.max_jerk.mean(), "episodes": len(g),
+        })
+    out = pd.DataFrame(rows)
+    out["best_baseline"] = ""
+    for col in ("diff_vs_best_baseline", "diff_ci_low", "diff_ci_high"):
+        out[col] = math.nan
+    for key, idx in out.groupby(cell, sort=False, dropna=False).groups.items():
+        block = out.loc[idx]
+        base = block[block.method.isin(BASELINES)]
+        if base.empty:
+            continue
+        best = str(base.loc[base.reward_mean.idxmax(), "method"])
+        key_t = key if isinstance(key, tuple) else (key,)
+        mask = np.ones(len(df), dtype=bool)
+        for c, v in zip(cell, key_t, strict=True):
+            mask &= (df[c] == v).to_numpy()
+        sub = df[mask]
+        ref = sub[sub.method == best].set_index("seed").reward_traj
+        for i in idx:
+            m = out.at[i, "method"]
+            mine = sub[sub.method == m].set_index("seed").reward_traj
+            diff = (mine - ref).dropna()
+            out.at[i, "best_baseline"] = best
+            if len(diff):
+                half = Z95 * diff.std(ddof=1) / math.sqrt(len(diff)) if len(diff) > 1 else 0.0
+                out.at[i, "diff_vs_best_baseline"] = diff.mean()
+                out.at[i, "diff_ci_low"] = diff.mean() - half
+                out.at[i, "diff_ci_high"] = diff.mean() + half
+    return out[[*keys, *SUMMARY_COLUMNS]]
+
+
+def _md_table(headers: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def summary_markdown(summary: pd.DataFrame, title: str) -> str:
+    """The summary as Markdown: one table per scenario, and the paper's tables beside ours."""
+    parts = [f"# {title}", "",
+             "Mean over episodes per cell. Reward: `reward_traj` (no collision term). "
+             "Diff: mean paired difference to the cell's best baseline, 95 % CI.", ""]
+    for sc, block in summary.groupby("scenario", sort=False):
+        parts += [f"## {sc}", ""]
+        rows = []
+        for _, r in block.iterrows():
+            rows.append([f"{r.d_gap:g}", r.method, f"{r.reward_mean:.2f} ± {r.reward_std:.2f}",
+                         f"{r.n_text:.2f}", f"{r.n_voice:.2f}", f"{r.n_alarm:.2f}",
+                         f"{r.n_takeover:.2f}", f"{r.collision_rate:.3f}",
+                         f"{r.first_warning_time:.2f}", f"{r.max_decel:.2f}",
+                         f"{r.max_jerk:.1f}", f"{r.diff_vs_best_baseline:+.2f} "
+                         f"[{r.diff_ci_low:+.2f}, {r.diff_ci_high:+.2f}]"
+                         if np.isfinite(r.diff_vs_best_baseline) else "",
+                         str(int(r.episodes))])
+        parts.append(_md_table(["d_gap", "method", "reward", "text", "voice", "alarm",
+                                "takeover", "collisions", "1st warning s", "max decel",
+                                "max jerk", "diff vs best baseline", "n"], rows))
+        parts.append("")
+    parts += ["## Beside the paper", "", paper_comparison(summary)]
+    return "\n".join(parts) + "\n"
+
+
+def paper_comparison(summary: pd.DataFrame) -> str:
+    """Tables II and III of the paper beside ours, cell by cell (ours: re-issuing baselines
+    under the paper's names, escalating ones separately)."""
+    ours = {(r.scenario, float(r.d_gap), r.method): r for _, r in summary.iterrows()}
+    rows = []
+    show = [("mdp", "mdp"), ("pomdp", "pomdp"), ("ttc", "ttc_reissue"),
+            ("rule", "rule_reissue"), (None, "ttc"), (None, "rule"), (None, "pomdp_delay"),
+            (None, "mdp_true")]
+    for (sc, gap), paper in PAPER_TABLE_II.items():
+        for paper_name, our_name in show:
+            r = ours.get((sc, gap, our_name))
+            if r is None:
+                continue
+            p = paper.get(paper_name) if paper_name else None
+            rows.append([sc, f"{gap:g}", our_name,
+                         f"{p[0]:.2f} ± {p[1]:.2f}" if p else "-",
+                         f"{r.reward_mean:.2f} ± {r.reward_std:.2f}"])
+    t2 = _md_table(["scenario", "d_gap", "method", "paper (Table II)", "warnsim"], rows)
+    rows = []
+    for gap, paper in PAPER_TABLE_III.items():
+        for paper_name, our_name in show:
+            r = ours.get(("cut_in", gap, our_name))
+            if r is None:
+                continue
+            p = paper.get(paper_name) if paper_name else None
+            rows.append([f"{gap:g}", our_name,
+                         " / ".join(f"{x:.2f}" for x in p) if p else "-",
+                         f"{r.n_text:.2f} / {r.n_voice:.2f} / {r.n_alarm:.2f} / "
+                         f"{r.n_takeover:.2f}"])
+    t3 = _md_table(["d_gap", "method", "paper (Table III) text/voice/alarm/takeover",
+                    "warnsim"], rows)
+    return ("Table II (trajectory reward):\n\n" + t2 + "\n\nTable III (cut-in warning "
+            "counts):\n\n" + t3 + "\n")
+
+
+# --------------------------------------------------------------------------- figures
+
+
+def _steps_for(exp_path: Path, out: Path, scenario: str, d_gap: float, method: str,
+               replicate: int = 0) -> pd.DataFrame | None:
+    """One episode's steps: from ``out/steps`` if the sweep kept them, else re-run (the
+    episode is deterministic given its seed, so this is the same trajectory)."""
+    from warnsim.experiment import load_experiment
+    from warnsim.sweep import run_one
+
+    exp_run = load_experiment(exp_path)
+    for spec in exp_run.episodes():
+        if (spec.scenario, spec.d_gap, spec.method, spec.replicate) == (scenario, d_gap,
+                                                                        method, replicate):
+            kept = out / "steps" / f"{spec.file_stem}.csv"
+            if kept.exists():
+                return pd.read_csv(kept, keep_default_na=False, na_values=[""])
+            tmp = out / "figures" / ".steps"
+            tmp.mkdir(parents=True, exist_ok=True)
+            run_one(exp_run, spec, str(tmp))
+            path = tmp / f"{spec.file_stem}.csv"
+            df = pd.read_csv(path, keep_default_na=False, na_values=[""])
+            path.unlink()
+            return df
+    return None
+
+
+def figures(out: Path, summary: pd.DataFrame) -> list[Path]:
+    """Fig. 6 (belief over time), Fig. 7 (speed profiles), reward against gap."""
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig_dir = out / "figures"
+    fig_dir.mkdir(exist_ok=True)
+    written = []
+    exp_path = out / "experiment.yaml"
+
+    # reward against gap
+    scenarios = list(dict.fromkeys(summary.scenario))
+    fig, axes = plt.subplots(1, len(scenarios), figsize=(6 * len(scenarios), 4.2),
+                             squeeze=False)
+    for ax, sc in zip(axes[0], scenarios, strict=True):
+        block = summary[summary.scenario == sc]
+        for method, g in block.groupby("method", sort=False):
+            g = g.sort_values("d_gap")
+            ax.errorbar(g.d_gap, g.reward_mean, yerr=g.reward_std, marker="o", capsize=3,
+                        label=method)
+        ax.set_title(sc)
+        ax.set_xlabel("d_gap (m)")
+        ax.set_ylabel("mean reward_traj (± std)")
+        ax.grid(alpha=0.3)
+    axes[0][-1].legend(fontsize=8)
+    fig.tight_layout()
+    path = fig_dir / "reward_vs_gap.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+
+    if not exp_path.exists():
+        return written
+    methods = list(dict.fromkeys(summary.method))
+    # Fig. 7: speed profiles, hard_brake at 13.5 m
+    if ((summary.scenario == "hard_brake") & (summary.d_gap == 13.5)).any():
+        fig, ax = plt.subplots(figsize=(7.5, 4.2))
+        for method in methods:
+            steps = _steps_for(exp_path, out, "hard_brake", 13.5, method)
+            if steps is not None:
+                ax.plot(steps.t, steps.ego_v, label=method)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("ego speed (m/s)")
+        ax.set_title("hard_brake, d_gap 13.5 m, replicate 0 (Fig. 7)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        path = fig_dir / "fig7_speed_hard_brake_13.5.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
+    # Fig. 6: belief over time for the searcher
+    pick = next((m for m in ("pomdp", "pomdp_delay", "mdp") if m in methods), None)
+    if pick is not None and ((summary.scenario == "hard_brake") & (summary.d_gap == 13.5)).any():
+        steps = _steps_for(exp_path, out, "hard_brake", 13.5, pick)
+        if steps is not None:
+            written.append(_belief_figure(plt, steps, fig_dir, pick))
+    return written
+
+
+def _belief_figure(plt: Any, steps: pd.DataFrame, fig_dir: Path, method: str) -> Path:
+    belief = steps.filter(like="belief_")
+    kinds: dict[str, pd.Series] = {}
+    for col in belief.columns:
+        label = col[len("belief_"):]
+        kind = label.split("[")[0]
+        kinds[kind] = kinds.get(kind, 0) + belief[col]
+    fig, (top, ax) = plt.subplots(2, 1, figsize=(7.5, 5.2), sharex=True,
+                                  gridspec_kw={"height_ratios": [1, 3]})
+    truth = steps.true_mode.astype(str).str.split("[").str[0]
+    order = list(dict.fromkeys(truth))
+    top.step(steps.t, [order.index(x) for x in truth], where="post", color="k")
+    top.set_yticks(range(len(order)), order, fontsize=7)
+    top.set_title(f"hard_brake 13.5 m, {method}, replicate 0 (Fig. 6): ground truth")
+    for kind, series in kinds.items():
+        ax.plot(steps.t, series, label=kind)
+    warned = steps[steps.warning.fillna("").isin(["text", "voice", "alarm", "takeover"])]
+    for _, r in warned.iterrows():
+        ax.axvline(r.t, color="grey", ls="--", lw=0.8)
+        ax.text(r.t, 1.02, r.warning, rotation=90, fontsize=7, va="bottom")
+    ax.set_ylim(0, 1.15)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("belief (summed per kind)")
+    ax.legend(fontsize=8, loc="center right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = fig_dir / f"fig6_belief_{method}.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def report(out: str | os.PathLike, with_figures: bool = True) -> dict[str, Any]:
+    """Write ``summary.csv``, ``summary.md`` and figures for the sweep in ``out``."""
+    from warnsim.config import ConfigError
+    from warnsim.outputs import fmt
+
+    out = Path(out)
+    path = out / "episodes.csv"
+    if not path.is_file():
+        raise ConfigError(str(path), "", "not found: run `warnsim sweep ... --out DIR` first")
+    episodes = pd.read_csv(path)
+    grid_keys = [c for c in episodes.columns if "." in c]
+    summary = summarize(episodes, grid_keys)
+    with (out / "summary.csv").open("w", newline="") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(summary.columns)
+        w.writerows([fmt(v) for v in r] for r in summary.itertuples(index=False))
+    title = f"warnsim report: {out.name}"
+    (out / "summary.md").write_text(summary_markdown(summary, title))
+    figs = figures(out, summary) if with_figures else []
+    return {"cells": len(summary), "figures": [str(f) for f in figs]}
