@@ -107,6 +107,8 @@ def test_malformed_yaml_and_missing_file(tmp_path: Path) -> None:
 
 
 def test_overrides_by_dotted_path_go_through_the_same_checks(tmp_path: Path) -> None:
+    c = load_config(None, dict([parse_override("planner.takeover_cost=-1e4")]))
+    assert c.planner.takeover_cost == -1e4  # YAML 1.2 reads this as a number; so do we
     c = load_config(None, dict([parse_override("driver.initial_mode=safe"),
                                 parse_override("planner.horizon=6")]))
     assert c.driver.initial_mode is InitialMode.safe and c.planner.horizon == 6

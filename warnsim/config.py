@@ -21,6 +21,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import re
 import types
 import typing
 from collections.abc import Mapping
@@ -493,6 +494,9 @@ class Config:
 # --------------------------------------------------------------------------- strict loader
 
 
+_SCIENTIFIC = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$")
+
+
 def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
@@ -527,6 +531,8 @@ def _build(tp: Any, value: Any, where: Where, meta: Mapping[str, Any]) -> Any:
         _check_range(float(value), where, meta)
         return value
     if tp is float:
+        if isinstance(value, str) and _SCIENTIFIC.match(value):
+            value = float(value)  # YAML 1.2 reads 1e8 as a number; PyYAML (YAML 1.1) does not
         if not _is_number(value):
             raise where.error(f"must be a number, got {_tname(value)} {value!r}")
         v = float(value)

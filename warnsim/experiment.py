@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -105,10 +106,18 @@ class Experiment:
                                                          self.seed, sc_name, gap, grid, rep)))
         return specs
 
-    def to_yaml(self) -> dict[str, Any]:
+    def to_yaml(self, relative_to: str | Path | None = None) -> dict[str, Any]:
+        """The resolved experiment; file paths relative to ``relative_to`` when given (so a
+        results directory stays valid when the project is moved or cloned elsewhere)."""
+        def rel(path: str | None) -> str | None:
+            if path is None or relative_to is None:
+                return path
+            return os.path.relpath(path, Path(relative_to).resolve())
+
         return {"name": self.name, "seed": self.seed, "seed_list": list(self.replicates),
-                "scenarios": list(self.scenarios), "gaps": list(self.gaps),
-                "methods": list(self.methods), "config": self.config, "set": dict(self.fixed),
+                "scenarios": [rel(s) for s in self.scenarios], "gaps": list(self.gaps),
+                "methods": list(self.methods), "config": rel(self.config),
+                "set": dict(self.fixed),
                 "grid": {k: list(v) for k, v in self.grid},
                 "method_set": {m: dict(o) for m, o in self.method_set}}
 

@@ -15,7 +15,6 @@ with its message; the sweep goes on, and the exit status says that something fai
 from __future__ import annotations
 
 import csv
-import functools
 import hashlib
 import io
 import math
@@ -28,6 +27,8 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Any, TextIO
+
+import yaml
 
 from warnsim.config import ConfigError, dump_yaml, load_config, split_overrides, to_plain
 from warnsim.experiment import EpisodeSpec, Experiment, load_experiment
@@ -50,12 +51,22 @@ def episode_columns(exp: Experiment) -> list[str]:
 # --------------------------------------------------------------------------- worker side
 
 
-@functools.lru_cache(maxsize=64)
-def _load(exp_config: str | None, scenario_path: str, overrides: tuple) -> tuple[Any, Any]:
+_LOADED: dict[str, tuple[Any, Any]] = {}
+
+
+def _load(exp_config: str | None, scenario_path: str, overrides: dict[str, Any]
+          ) -> tuple[Any, Any]:
+    """The scenario and configuration of an episode, cached per worker process (the key is
+    the overrides' YAML text: grid values may be mappings, which do not hash)."""
     from warnsim.scenario import load_scenario
 
-    cfg_over, sc_over = split_overrides(dict(overrides))
-    return load_scenario(scenario_path, sc_over), load_config(exp_config, cfg_over)
+    key = f"{exp_config}|{scenario_path}|{yaml.safe_dump(overrides, sort_keys=True)}"
+    if key not in _LOADED:
+        if len(_LOADED) > 256:
+            _LOADED.clear()
+        cfg_over, sc_over = split_overrides(overrides)
+        _LOADED[key] = (load_scenario(scenario_path, sc_over), load_config(exp_config, cfg_over))
+    return _LOADED[key]
 
 
 def run_one(exp: Experiment, spec: EpisodeSpec, steps_dir: str | None) -> dict[str, Any]:
@@ -64,8 +75,7 @@ def run_one(exp: Experiment, spec: EpisodeSpec, steps_dir: str | None) -> dict[s
     from warnsim.methods import make_method
     from warnsim.outputs import write_steps
 
-    overrides = tuple(sorted(exp.overrides(spec.method, spec.grid).items(), key=str))
-    scenario, cfg = _load(exp.config, spec.scenario_path, overrides)
+    scenario, cfg = _load(exp.config, spec.scenario_path, exp.overrides(spec.method, spec.grid))
     result = run_episode(scenario, cfg, make_method(spec.method), seed=spec.seed,
                          d_gap=spec.d_gap, record_steps=steps_dir is not None)
     if steps_dir is not None:
@@ -190,7 +200,8 @@ def sweep(exp: Experiment, out: str | os.PathLike, *, workers: int | None = None
         raise ConfigError(str(out), "", "holds results of a sweep already: pass --resume to "
                           "complete it, or choose another --out")
     parts.mkdir(parents=True, exist_ok=True)
-    fingerprint = hashlib.sha256(dump_yaml(exp.to_yaml()).encode()).hexdigest()
+    resolved = dump_yaml(exp.to_yaml(relative_to=out))
+    fingerprint = hashlib.sha256(resolved.encode()).hexdigest()
     fp_file = parts / "experiment.sha256"
     if fp_file.exists() and fp_file.read_text().strip() != fingerprint:
         raise ConfigError(str(out), "", "holds parts of a different experiment (its file, "
@@ -200,7 +211,7 @@ def sweep(exp: Experiment, out: str | os.PathLike, *, workers: int | None = None
     steps_dir = str(out / "steps") if steps else None
     if steps_dir:
         Path(steps_dir).mkdir(exist_ok=True)
-    _write_atomic(out / "experiment.yaml", dump_yaml(exp.to_yaml()))
+    _write_atomic(out / "experiment.yaml", resolved)
     _write_method_configs(exp, out)
     specs = exp.episodes()
     for f in parts.glob("*.failures.csv"):  # failed episodes are tried again

@@ -202,8 +202,8 @@ seed_list:
 - 198
 - 199
 scenarios:
-- /work/main/sumo_scenarios/hard_brake/scenario.yaml
-- /work/main/sumo_scenarios/cut_in/scenario.yaml
+- ../../sumo_scenarios/hard_brake/scenario.yaml
+- ../../sumo_scenarios/cut_in/scenario.yaml
 gaps:
 - 8.5
 - 13.5
@@ -223,3 +223,5 @@ grid: {}
 method_set:
   pomdp_delay:
     planner.takeover_cost: -10000.0
+    planner.discount: 1.0
+    planner.horizon: 16

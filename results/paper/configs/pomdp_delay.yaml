@@ -84,8 +84,8 @@ estimator:
   outlier_weight: 1.0e-09
 planner:
   dt: 0.5
-  horizon: 10
-  discount: 0.95
+  horizon: 16
+  discount: 1.0
   Th_safety: 0.2
   collision_penalty: 1000000000000.0
   takeover_cost: -10000.0
