@@ -47,7 +47,7 @@ DELAY_PAIRS: tuple[tuple[Kind, Kind], ...] = (
 
 @dataclass(frozen=True, order=True, slots=True)
 class Mode:
-    """One driver mode. Build with :func:`safe`, :func:`blind`, :func:`brake`, :func:`delay`."""
+    """One driver mode. Use :data:`SAFE`, :data:`BLIND`, :func:`brake`, :func:`delay`."""
 
     kind: Kind
     clock: int = 0
@@ -87,14 +87,6 @@ class Mode:
 
 SAFE = Mode(Kind.SAFE)
 BLIND = Mode(Kind.BLIND)
-
-
-def safe() -> Mode:
-    return SAFE
-
-
-def blind() -> Mode:
-    return BLIND
 
 
 def brake(steps: int) -> Mode:

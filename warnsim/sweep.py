@@ -30,7 +30,7 @@ from typing import Any, TextIO
 
 import yaml
 
-from warnsim.config import ConfigError, dump_yaml, load_config, split_overrides, to_plain
+from warnsim.config import ConfigError, dump_yaml, load_config, split_overrides
 from warnsim.experiment import EpisodeSpec, Experiment, load_experiment
 from warnsim.outputs import fmt
 
@@ -353,4 +353,4 @@ def run_cli(path: str, out: str, workers: int | None, executor: str, scheduler: 
     return 1 if res["failed"] else 0
 
 
-__all__ = ["merge", "run_chunk", "run_cli", "sweep", "to_plain"]
+__all__ = ["merge", "run_chunk", "run_cli", "sweep"]

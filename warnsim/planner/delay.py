@@ -36,7 +36,6 @@ from warnsim.modes import BLIND, SAFE, Kind, ModeSpace
 from warnsim.planner import kernel
 from warnsim.planner.prediction import Prediction
 from warnsim.planner.search import N_W, TreeSearch
-from warnsim.warning import WarningLevel
 
 
 @njit
@@ -323,4 +322,4 @@ class DelayAwareSearch:
         return q, total
 
 
-__all__ = ["DelayAwareSearch", "WarningLevel", "delay_dp"]
+__all__ = ["DelayAwareSearch", "delay_dp"]
