@@ -1,4 +1,6 @@
-"""The ``warnsim`` command line. ``main(args)`` is callable from tests."""
+"""warnsim: optimal driver-warning generation, measured in closed loop in Eclipse SUMO.
+
+Every command is ``main(args)`` over one parser, so tests call it directly."""
 
 from __future__ import annotations
 
@@ -93,7 +95,9 @@ def _cmd_config(ns: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="warnsim", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="warnsim", description="Decide when and how to warn a driver (none, text, voice, "
+        "alarm, take-over) and measure it in closed loop in Eclipse SUMO.")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("config", help="print the resolved configuration as YAML")
