@@ -125,6 +125,14 @@ def test_overrides_by_dotted_path_go_through_the_same_checks(tmp_path: Path) -> 
         load_config(write(tmp_path, "planner: {horizon: 4}"), {"planner.horizon.x": 1})
     with pytest.raises(ConfigError, match="must be KEY=VALUE"):
         parse_override("planner.horizon")
+    # an override inside the default transition table changes that entry alone
+    c = load_config(None, {"transition.SAFE.alarm": {"SAFE": 0.9, "DELAY(SAFE->BRAKE)": 0.1}})
+    assert c.transition.distribution("SAFE", "alarm") == {"UNCHANGED": 0.9,
+                                                          "DELAY(SAFE->BRAKE)": 0.1}
+    assert c.transition.distribution("BLIND", "alarm") == Config().transition.distribution(
+        "BLIND", "alarm")
+    with pytest.raises(ConfigError, match=r"^--set transition.SAFE.alarm=.*sum to 1"):
+        load_config(None, {"transition.SAFE.alarm": {"SAFE": 0.5}})
     # an override that fixes the file's error is honoured; one that breaks it is named
     c = load_config(write(tmp_path, "driver: {T_D: 0.5}"), {"driver.T_D": 1.5})
     assert c.driver.T_D.nominal == 1.5

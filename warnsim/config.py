@@ -673,8 +673,43 @@ def build_config(data: Any, source: str = "config",
         data = {}
     if not isinstance(data, Mapping):
         raise ConfigError(source, "", f"top level must be a mapping, got {_tname(data)}")
-    merged = apply_overrides(data, overrides)
+    merged = apply_overrides(_with_custom_defaults(data, overrides), overrides)
     return build_checked(Config, merged, source, overrides)
+
+
+def _with_custom_defaults(data: Mapping[str, Any], overrides: Mapping[str, Any]
+                          ) -> dict[str, Any]:
+    """Where an override reaches inside a value type (the transition table, a population)
+    that ``data`` does not give, start from that value's default, so that
+    ``transition.SAFE.alarm=...`` changes one entry of the default table."""
+    out = _deepcopy(data)
+    for key in overrides:
+        cls: Any = Config
+        node: dict[str, Any] = out
+        parts = key.split(".")
+        for i, part in enumerate(parts[:-1]):
+            if not (dataclasses.is_dataclass(cls) and not hasattr(cls, "from_yaml")):
+                break
+            fields = {f.name: f for f in dataclasses.fields(cls)}
+            if part not in fields:
+                break
+            tp = typing.get_type_hints(cls)[part]
+            if hasattr(tp, "from_yaml"):
+                if part not in node and i < len(parts) - 1:
+                    node[part] = to_plain(_default_of(cls, part))
+                break
+            nxt = node.setdefault(part, {})
+            if not isinstance(nxt, dict):
+                break
+            node, cls = nxt, tp
+    return out
+
+
+def _default_of(cls: Any, name: str) -> Any:
+    f = {f.name: f for f in dataclasses.fields(cls)}[name]
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    return f.default_factory()  # type: ignore[misc]
 
 
 def build_checked(cls: Any, merged: Mapping[str, Any], source: str,
