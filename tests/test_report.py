@@ -37,14 +37,15 @@ def test_summary_numbers_match_pandas(swept: Path) -> None:
     g = eps.groupby([*cell, "method"])
     expect = pd.DataFrame({
         "reward_mean": g.reward_traj.mean(), "reward_std": g.reward_traj.std(ddof=0),
+        "warning_cost": g.warning_cost.mean(),
         "n_alarm": g.n_alarm.mean(), "n_voice": g.n_voice.mean(), "n_text": g.n_text.mean(),
         "n_takeover": g.n_takeover.mean(), "collision_rate": g.collided.mean(),
         "takeover_rate": g.n_takeover.apply(lambda s: (s > 0).mean()),
         "max_jerk": g.max_jerk.mean(), "episodes": g.size()}).reset_index()
     merged = summ.merge(expect, on=[*cell, "method"], suffixes=("", "_pd"))
     assert len(merged) == len(summ) == len(expect) == 2 * 2 * 2 * 3
-    for col in ("reward_mean", "reward_std", "n_alarm", "n_voice", "n_text", "n_takeover",
-                "collision_rate", "takeover_rate", "max_jerk", "episodes"):
+    for col in ("reward_mean", "reward_std", "warning_cost", "n_alarm", "n_voice", "n_text",
+                "n_takeover", "collision_rate", "takeover_rate", "max_jerk", "episodes"):
         np.testing.assert_allclose(merged[col], merged[f"{col}_pd"], rtol=1e-12, err_msg=col)
     # paired difference to the best baseline, by hand for every row
     for _, row in summ.iterrows():

@@ -1,7 +1,8 @@
 """Reports of a sweep: ``summary.csv``, ``summary.md`` and figures (``warnsim report DIR``).
 
 Per scenario x ``d_gap`` x grid point x method: the mean and standard deviation of
-``reward_traj`` (the paper's Table II), the mean warning counts (Table III), collision and
+``reward_traj`` (the paper's Table II), the mean warning cost (the other half of the
+searchers' objective, which Table II leaves out), the mean warning counts (Table III), collision and
 take-over rates, and mean timing, TTC, deceleration and jerk. Each method's mean reward is
 compared with the best baseline of its cell (the baseline with the highest mean reward):
 the mean of the per-seed differences, paired by seed (every method of a cell meets the same
@@ -24,7 +25,7 @@ BASELINES = ("ttc", "rule", "ttc_reissue", "rule_reissue")
 Z95 = 1.959963984540054
 
 SUMMARY_COLUMNS = [
-    "reward_mean", "reward_std", "n_text", "n_voice", "n_alarm", "n_takeover",
+    "reward_mean", "reward_std", "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover",
     "collision_rate", "takeover_rate", "first_warning_time", "min_ttc", "max_decel",
     "max_jerk", "episodes", "best_baseline", "diff_vs_best_baseline", "diff_ci_low",
     "diff_ci_high",
@@ -78,6 +79,7 @@ def summarize(episodes: pd.DataFrame, grid_keys: list[str] | None = None) -> pd.
         rows.append({
             **dict(zip(keys, key, strict=True)),
             "reward_mean": g.reward_traj.mean(), "reward_std": g.reward_traj.std(ddof=0),
+            "warning_cost": g.warning_cost.mean(),
             "n_text": g.n_text.mean(), "n_voice": g.n_voice.mean(),
             "n_alarm": g.n_alarm.mean(), "n_takeover": g.n_takeover.mean(),
             "collision_rate": g.collided.mean(), "takeover_rate": g.took_over.mean(),
@@ -130,6 +132,7 @@ def summary_markdown(summary: pd.DataFrame, title: str) -> str:
         rows = []
         for _, r in block.iterrows():
             rows.append([f"{r.d_gap:g}", r.method, f"{r.reward_mean:.2f} ± {r.reward_std:.2f}",
+                         f"{r.warning_cost:.4g}",
                          f"{r.n_text:.2f}", f"{r.n_voice:.2f}", f"{r.n_alarm:.2f}",
                          f"{r.n_takeover:.2f}", f"{r.collision_rate:.3f}",
                          f"{r.first_warning_time:.2f}", f"{r.max_decel:.2f}",
@@ -137,7 +140,8 @@ def summary_markdown(summary: pd.DataFrame, title: str) -> str:
                          f"[{r.diff_ci_low:+.2f}, {r.diff_ci_high:+.2f}]"
                          if np.isfinite(r.diff_vs_best_baseline) else "",
                          str(int(r.episodes))])
-        parts.append(_md_table(["d_gap", "method", "reward", "text", "voice", "alarm",
+        parts.append(_md_table(["d_gap", "method", "reward", "warning cost", "text", "voice",
+                                "alarm",
                                 "takeover", "collisions", "1st warning s", "max decel",
                                 "max jerk", "diff vs best baseline", "n"], rows))
         parts.append("")
