@@ -229,6 +229,8 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
     data = read_yaml(p)
     if not isinstance(data, Mapping):
         raise ConfigError(str(p), "", f"top level must be a mapping, got {_tname(data)}")
+    if "base_dir" in data:
+        raise ConfigError(str(p), "base_dir", "unknown key (set from the file's location)")
     for key in ("name", "sumocfg", "ego", "dangerous"):
         if key not in data:
             raise ConfigError(str(p), key, "required field is missing")
