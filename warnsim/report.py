@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 BASELINES = ("ttc", "rule", "ttc_reissue", "rule_reissue")
+FIG7_DRIVERS = 40
 Z95 = 1.959963984540054
 
 SUMMARY_COLUMNS = [
@@ -187,32 +188,42 @@ def paper_comparison(summary: pd.DataFrame) -> str:
 # --------------------------------------------------------------------------- figures
 
 
-def _steps_for(exp_path: Path, out: Path, scenario: str, d_gap: float, method: str,
-               replicate: int = 0) -> pd.DataFrame | None:
-    """One episode's steps: from ``out/steps`` if the sweep kept them, else re-run (the
-    episode is deterministic given its seed, so this is the same trajectory)."""
+def _episode_steps(exp_path: Path, out: Path, scenario: str, d_gap: float, method: str,
+                   replicates: range) -> list[pd.DataFrame]:
+    """Steps of some episodes of the sweep: from ``out/steps`` where the sweep kept them,
+    else re-run (an episode is deterministic given its seed: the same trajectory)."""
     from warnsim.experiment import load_experiment
     from warnsim.sweep import run_one
 
     exp_run = load_experiment(exp_path)
+    wanted = set(replicates)
+    frames = []
+    tmp = out / "figures" / ".steps"
     for spec in exp_run.episodes():
-        if (spec.scenario, spec.d_gap, spec.method, spec.replicate) == (scenario, d_gap,
-                                                                        method, replicate):
-            kept = out / "steps" / f"{spec.file_stem}.csv"
-            if kept.exists():
-                return pd.read_csv(kept, keep_default_na=False, na_values=[""])
-            tmp = out / "figures" / ".steps"
+        if (spec.scenario, spec.d_gap, spec.method) != (scenario, d_gap, method) or \
+                spec.replicate not in wanted:
+            continue
+        kept = out / "steps" / f"{spec.file_stem}.csv"
+        if not kept.exists():
             tmp.mkdir(parents=True, exist_ok=True)
             run_one(exp_run, spec, str(tmp))
-            path = tmp / f"{spec.file_stem}.csv"
-            df = pd.read_csv(path, keep_default_na=False, na_values=[""])
-            path.unlink()
-            return df
-    return None
+            kept = tmp / f"{spec.file_stem}.csv"
+        frames.append(pd.read_csv(kept, keep_default_na=False, na_values=[""]))
+        if kept.parent == tmp:
+            kept.unlink()
+    return frames
+
+
+def _steps_for(exp_path: Path, out: Path, scenario: str, d_gap: float, method: str,
+               replicate: int = 0) -> pd.DataFrame | None:
+    frames = _episode_steps(exp_path, out, scenario, d_gap, method,
+                            range(replicate, replicate + 1))
+    return frames[0] if frames else None
 
 
 def figures(out: Path, summary: pd.DataFrame) -> list[Path]:
-    """Fig. 6 (belief over time), Fig. 7 (speed profiles), reward against gap."""
+    """Fig. 6 (belief over time), Fig. 7 (speed profiles), reward against gap. The episodes
+    the figures show are re-run when the sweep kept no steps (about 15 s for Fig. 7)."""
     os.environ.setdefault("MPLBACKEND", "Agg")
     import matplotlib
 
@@ -248,16 +259,24 @@ def figures(out: Path, summary: pd.DataFrame) -> list[Path]:
     if not exp_path.exists():
         return written
     methods = list(dict.fromkeys(summary.method))
-    # Fig. 7: speed profiles, hard_brake at 13.5 m
+    # Fig. 7: speed profiles, hard_brake at 13.5 m: mean and 10-90 % band of the first
+    # FIG7_DRIVERS drivers of each method (the same drivers for every method)
     if ((summary.scenario == "hard_brake") & (summary.d_gap == 13.5)).any():
-        fig, ax = plt.subplots(figsize=(7.5, 4.2))
+        fig, ax = plt.subplots(figsize=(8.5, 4.6))
         for method in methods:
-            steps = _steps_for(exp_path, out, "hard_brake", 13.5, method)
-            if steps is not None:
-                ax.plot(steps.t, steps.ego_v, label=method)
+            frames = _episode_steps(exp_path, out, "hard_brake", 13.5, method,
+                                    range(FIG7_DRIVERS))
+            if not frames:
+                continue
+            n = min(len(f) for f in frames)
+            v = np.stack([f.ego_v.to_numpy()[:n] for f in frames])
+            t = frames[0].t.to_numpy()[:n]
+            line, = ax.plot(t, v.mean(axis=0), label=method)
+            ax.fill_between(t, np.percentile(v, 10, axis=0), np.percentile(v, 90, axis=0),
+                            color=line.get_color(), alpha=0.12)
         ax.set_xlabel("t (s)")
-        ax.set_ylabel("ego speed (m/s)")
-        ax.set_title("hard_brake, d_gap 13.5 m, replicate 0 (Fig. 7)")
+        ax.set_ylabel("ego speed (m/s): mean, 10-90 % band")
+        ax.set_title(f"hard_brake, d_gap 13.5 m, {FIG7_DRIVERS} drivers per method (Fig. 7)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         fig.tight_layout()
