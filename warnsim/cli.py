@@ -26,7 +26,6 @@ def _overrides(items: Sequence[str] | None) -> dict:
 def _cmd_run(ns: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from warnsim.config import dump_yaml
     from warnsim.episode import resolve_config, run_episode
     from warnsim.methods import UnknownMethodError, make_method
     from warnsim.outputs import write_decisions, write_episodes, write_steps

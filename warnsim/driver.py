@@ -81,11 +81,6 @@ class DriverModel:
         return (min(max(safe, lo), hi), min(max(blind, lo), hi),
                 min(max(self.a_decelerate, lo), hi))
 
-    def mode_means(self, space: ModeSpace, v: np.ndarray | float, gap: np.ndarray | float,
-                   v_lead: np.ndarray | float) -> np.ndarray:
-        """Action mean of every mode of ``space``, shape ``(..., len(space))``."""
-        return self.behaviour_means(v, gap, v_lead)[..., space.behaviour]
-
 
 def gaussian_loglik(a: float | np.ndarray, means: np.ndarray, sigma: float) -> np.ndarray:
     """``log pi(a | mode)`` for a Gaussian of std ``sigma`` around each mean (broadcasts)."""

@@ -72,7 +72,6 @@ class EpisodeResult:
     steps: list[dict[str, Any]] = field(default_factory=list)
     belief_labels: tuple[str, ...] = ()
     decisions: list[dict[str, Any]] = field(default_factory=list)
-    wall_time_s: float = 0.0
 
 
 def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed: int,
@@ -81,7 +80,6 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     """Run one closed-loop episode in SUMO; deterministic given ``seed``.
 
     ``sumo_args`` are appended to SUMO's command line (e.g. to attach an SSM device)."""
-    wall0 = time.perf_counter()
     if d_gap is not None:
         scenario = scenario.with_gap(d_gap)
     cfg = resolve_config(cfg, scenario)
@@ -172,5 +170,4 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
         "max_jerk": measures["max_jerk"], "min_thw": measures["min_thw"],
         "max_drac": measures["max_drac"],
     }
-    return EpisodeResult(summary, steps, nominal.labels, decisions,
-                         time.perf_counter() - wall0)
+    return EpisodeResult(summary, steps, nominal.labels, decisions)

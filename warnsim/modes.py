@@ -186,8 +186,3 @@ class ModeSpace:
     def advance_belief(self, belief: np.ndarray) -> np.ndarray:
         """Push probability mass one step along every clock; shape ``(..., n)`` kept."""
         return belief @ self.advance_matrix
-
-    def kind_mass(self, belief: np.ndarray, kind: Kind) -> float:
-        """Total belief on modes of one kind (e.g. every BRAKE clock)."""
-        return float(sum(belief[i] for i, m in enumerate(self.modes) if m.kind is kind))
-

@@ -27,6 +27,7 @@ from warnsim.config import (
     _tname,
     apply_overrides,
     read_yaml,
+    to_plain,
 )
 
 
@@ -217,8 +218,6 @@ class Scenario:
                                                                        d_gap=float(d_gap)))
 
     def to_yaml(self) -> Any:
-        from warnsim.config import to_plain
-
         return {f.name: to_plain(getattr(self, f.name)) for f in dataclasses.fields(self)
                 if f.name != "base_dir"}
 

@@ -106,8 +106,8 @@ class SumoWorld:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _write_vehicles(self) -> Path:
-        init = initial_positions(self.sc)
+    def _write_vehicles(self, init: dict[str, tuple] | None = None) -> Path:
+        init = initial_positions(self.sc) if init is None else init
         lines = ['<?xml version="1.0" encoding="UTF-8"?>\n<routes>\n']
         for vid, (_, t, _, _, _, vmax) in init.items():
             lines.append(_vtype_xml(f"__{vid}", t, vmax))
@@ -153,7 +153,8 @@ class SumoWorld:
         global _open_world
         if _open_world is not None and _open_world is not self:
             raise SumoError("one SUMO simulation per process: close the other SumoWorld first")
-        vehicles = self._write_vehicles()
+        init = initial_positions(self.sc)
+        vehicles = self._write_vehicles(init)
         try:
             libsumo.start(self.args(vehicles))
         except libsumo.TraCIException as exc:
@@ -162,7 +163,7 @@ class SumoWorld:
         self.started = True
         libsumo.simulationStep()  # inserts every vehicle at its departPos: the scene at t = 0
         ids = libsumo.vehicle.getIDList()
-        expected = set(initial_positions(self.sc))
+        expected = set(init)
         if set(ids) != expected:
             raise SumoError(f"{self.sc.name}: SUMO inserted {sorted(ids)}, expected "
                             f"{sorted(expected)}")
@@ -175,8 +176,8 @@ class SumoWorld:
         self._lane_y = [libsumo.lane.getShape(f"{edge}_{i}")[0][1]
                         for i in range(libsumo.edge.getLaneNumber(edge))]
         self._lane_ys = tuple(self._lane_y)
-        self._ids = tuple(v for v in initial_positions(self.sc) if v != EGO)
-        types = {vid: t for vid, (_, t, *_rest) in initial_positions(self.sc).items()}
+        self._ids = tuple(v for v in init if v != EGO)
+        types = {vid: t for vid, (_, t, *_rest) in init.items()}
         self._len = np.array([types[v].length for v in self._ids])
         self._wid = np.array([types[v].width for v in self._ids])
         self._ego_len = types[EGO].length
@@ -244,9 +245,6 @@ class SumoWorld:
     def ego_collided(self) -> bool:
         return bool(self.collisions)
 
-
-def sumo_version() -> str:
-    return str(libsumo.getVersion()[1]) if hasattr(libsumo, "getVersion") else "unknown"
 
 
 __all__ = ["DANGEROUS", "EGO", "SumoError", "SumoWorld", "initial_positions"]
