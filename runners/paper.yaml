@@ -10,11 +10,16 @@ scenarios:
   - ../sumo_scenarios/cut_in/scenario.yaml
 gaps: [8.5, 13.5, 18.5]
 methods: [mdp, pomdp, pomdp_delay, mdp_true, ttc, rule, ttc_reissue, rule_reissue]
+# The estimator's prior is this population's: every driver starts BLIND (paper VI-A); 1 % is
+# kept on SAFE so that an attentive driver is still recognised (README, "The paper's
+# experiment"). It applies to every method; only the planners use a belief.
+set:
+  estimator.initial_belief: {blind: 0.99, safe: 0.01}
 # pomdp_delay's own planner settings (README, "The paper's experiment"): it values a
-# take-over at -1e4 instead of the paper's -1e8 (below that, residual blind probabilities of
-# 1e-4 drive repeated alarms that startle attentive drivers into reflex brakes), and plans
-# over 8 s without discount, the quantity the tables report. Chosen on tuning seeds disjoint
-# from these (experiment seed 99) as the setting maximising pomdp_delay's own objective,
+# take-over at -1e4 instead of the paper's -1e8 (below that, residual blind probabilities
+# drive repeated alarms that startle attentive drivers into reflex brakes), and plans over
+# 8 s without discount, the quantity the tables report. Chosen on tuning seeds disjoint from
+# these (experiment seed 99) as the setting maximising pomdp_delay's own objective,
 # reward_traj plus warning costs with take-overs charged the paper's full -1e8 (it never took
 # over there).
 method_set:

@@ -429,7 +429,9 @@ class PlannerParams:
     collision_penalty: float = _f(1e12, "finite collision cost, charged once per branch", lo=0.0)
     takeover_cost: float | None = _f(None, "the planner's cost of a take-over (negative); null "
                                            "means reward.warning_cost.takeover", hi=0.0)
-    belief_floor: float = _f(1e-3, "POMDP drops root modes with less belief", lo=0.0, hi=1.0)
+    belief_floor: float = _f(0.03, "POMDP plans only for modes with at least this belief (the "
+                                   "design's 1e-3 makes it chase twice-ignored alarms: README)",
+                             lo=0.0, hi=1.0)
     predictor: Predictor = _f(Predictor.oracle, "prediction model g of the other vehicles")
 
 

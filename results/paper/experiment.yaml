@@ -218,7 +218,10 @@ methods:
 - ttc_reissue
 - rule_reissue
 config: null
-set: {}
+set:
+  estimator.initial_belief:
+    blind: 0.99
+    safe: 0.01
 grid: {}
 method_set:
   pomdp_delay:

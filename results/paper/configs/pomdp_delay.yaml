@@ -79,8 +79,8 @@ reward:
     takeover: -100000000.0
 estimator:
   initial_belief:
-    blind: 0.5
-    safe: 0.5
+    blind: 0.99
+    safe: 0.01
   outlier_weight: 1.0e-09
 planner:
   dt: 0.5
@@ -89,7 +89,7 @@ planner:
   Th_safety: 0.2
   collision_penalty: 1000000000000.0
   takeover_cost: -10000.0
-  belief_floor: 0.001
+  belief_floor: 0.03
   predictor: oracle
 baselines:
   ttc:
