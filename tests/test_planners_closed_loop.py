@@ -54,3 +54,22 @@ def test_mdp_true_is_an_oracle_and_mdp_is_not() -> None:
     assert r.summary["collided"] == 0 and r.summary["n_alarm"] >= 1
     roots = [d["roots"] for d in r.decisions]
     assert roots[0] == "BLIND:1"  # the truth, not the 0.5/0.5 prior
+
+
+def test_pomdp_does_not_alarm_drivers_whose_reaction_is_just_beginning() -> None:
+    """The belief-floor finding (README, "What was wrong with pomdp"): at cut_in 8.5 m with
+    the paper experiment's prior, pomdp alarms at t = 0 and may re-alarm at 0.5 s (the drivers
+    who noticed are still in their 1 s delay), but not at 1.0 s, when the drivers who noticed
+    the first alarm have just become attentive and an alarm would startle 40 % of them into a
+    reflex brake. With the design's floor of 1e-3 it did, in every episode."""
+    cfg = load_config(overrides={"estimator.initial_belief": {"blind": 0.99, "safe": 0.01}})
+    at_1s = []
+    for s in range(10):
+        r = run_episode(SCEN["cut_in"], cfg, make_method("pomdp"), seed=s, d_gap=8.5)
+        assert r.summary["collided"] == 0
+        at_1s += [st["warning"] for st in r.steps if abs(st["t"] - 1.0) < 1e-9]
+    assert len(at_1s) == 10 and "alarm" not in at_1s
+    old = load_config(overrides={"estimator.initial_belief": {"blind": 0.99, "safe": 0.01},
+                                 "planner.belief_floor": 1e-3})
+    r = run_episode(SCEN["cut_in"], old, make_method("pomdp"), seed=0, d_gap=8.5)
+    assert [st["warning"] for st in r.steps if abs(st["t"] - 1.0) < 1e-9] == ["alarm"]
