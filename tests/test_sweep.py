@@ -10,6 +10,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 import pytest
@@ -47,10 +48,10 @@ def test_dask_local_cluster_gives_the_same_bytes(tmp_path: Path, reference: byte
 def test_rows_are_canonical_and_paired_by_seed(reference: bytes) -> None:
     df = pd.read_csv(io.BytesIO(reference))
     assert len(df) == 64 and list(df.columns[-2:]) == ["driver.T_D", "replicate"]
-    # every method meets the same driver: seeds depend on the grid point, not the method
-    seeds = df.groupby(["scenario", "d_gap", "driver.T_D", "replicate"]).seed.nunique()
+    # every method and every grid value meet the same driver (grid_drivers: same)
+    seeds = df.groupby(["scenario", "d_gap", "replicate"]).seed.nunique()
     assert (seeds == 1).all()
-    assert df.seed.nunique() == 32
+    assert df.seed.nunique() == 16
     assert list(df.method[:8]) == ["pomdp"] * 4 + ["rule_reissue"] * 4
 
 
@@ -121,3 +122,28 @@ def test_paper_experiment_names_every_method() -> None:
     assert exp.methods == ("mdp", "pomdp", "pomdp_delay", "mdp_true", "ttc", "rule",
                            "ttc_reissue", "rule_reissue")
     assert len(exp.episodes()) == 2 * 3 * 200 * 8
+
+
+def test_grid_drivers_same_or_independent(tmp_path: Path) -> None:
+    text = SMOKE.read_text().replace("../sumo_scenarios", str(ROOT / "sumo_scenarios"))
+    same = load_experiment(_write(tmp_path / "same.yaml", text))
+    indep = load_experiment(_write(tmp_path / "indep.yaml", text + "grid_drivers: independent\n"))
+    plain = load_experiment(_write(tmp_path / "plain.yaml", text.split("grid:")[0]))
+
+    def seeds(exp: Any) -> dict[tuple, int]:
+        return {(e.scenario, e.d_gap, e.grid, e.replicate): e.seed for e in exp.episodes()}
+
+    s, i, p = seeds(same), seeds(indep), seeds(plain)
+    # same: every grid value gets the seed of the experiment without a grid
+    assert s == {k: p[(k[0], k[1], (), k[3])] for k in s}
+    by_point = {}
+    for (sc, gap, _grid, rep), seed in i.items():
+        by_point.setdefault((sc, gap, rep), set()).add(seed)
+    assert all(len(v) == 2 for v in by_point.values())
+    with pytest.raises(ConfigError, match="grid_drivers: must be one of same, independent"):
+        load_experiment(_write(tmp_path / "bad.yaml", text + "grid_drivers: paired\n"))
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path

@@ -10,13 +10,18 @@ methods: [mdp, pomdp, ttc]
 config: null                    # a base configuration YAML (relative), or null: defaults
 set: {planner.horizon: 10}      # fixed overrides by dotted path (scenario.* for scenarios)
 grid: {driver.T_D: [0.8, 1.0]}  # the cross product of these values is swept
+grid_drivers: same              # every grid point meets the same drivers (or: independent)
 method_set:                     # overrides for one method only
   pomdp_delay: {planner.collision_penalty: 1.0e12}
 ```
 
-An episode's seed is derived from the experiment seed, the scenario, the gap, the grid point
-and the replicate -- not from the method, so every method meets the same drivers (paired
-comparisons), and not from the order or the worker that runs it.
+An episode's seed is derived from the experiment seed, the scenario, the gap and the replicate
+-- not from the method, so every method meets the same drivers (paired comparisons), and not
+from the order or the worker that runs it. With ``grid_drivers: same`` (the default) the grid
+point does not enter either: every grid value meets the same drivers too, so a sensitivity
+sweep compares values pair by pair (common random numbers; the same noise, transition and
+population draws, which a changed population parameter then maps to other values). With
+``grid_drivers: independent`` each grid point draws its own drivers.
 """
 
 from __future__ import annotations
@@ -34,7 +39,8 @@ import yaml
 from warnsim.config import ConfigError, read_yaml
 
 _KEYS = ("name", "seed", "seeds", "seed_list", "scenarios", "gaps", "methods", "config",
-         "set", "grid", "method_set", "description")
+         "set", "grid", "grid_drivers", "method_set", "description")
+GRID_DRIVERS = ("same", "independent")
 
 
 @dataclass(frozen=True)
@@ -74,6 +80,7 @@ class Experiment:
     fixed: tuple[tuple[str, Any], ...]
     grid: tuple[tuple[str, tuple[Any, ...]], ...]
     method_set: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = field(default=())
+    grid_drivers: str = "same"
 
     @property
     def grid_keys(self) -> tuple[str, ...]:
@@ -103,8 +110,14 @@ class Experiment:
                         for rep in self.replicates:
                             specs.append(EpisodeSpec(len(specs), sc_path, sc_name, gap, method,
                                                      grid, rep, episode_seed(
-                                                         self.seed, sc_name, gap, grid, rep)))
+                                                         self.seed, sc_name, gap,
+                                                         self._seed_grid(grid), rep)))
         return specs
+
+    def _seed_grid(self, grid: tuple[tuple[str, Any], ...]) -> tuple[tuple[str, Any], ...]:
+        """The grid point as the seed sees it: none with ``grid_drivers: same`` (so that an
+        experiment without a grid and every grid point of one draw the same drivers)."""
+        return grid if self.grid_drivers == "independent" else ()
 
     def to_yaml(self, relative_to: str | Path | None = None) -> dict[str, Any]:
         """The resolved experiment; file paths relative to ``relative_to`` when given (so a
@@ -118,7 +131,7 @@ class Experiment:
                 "scenarios": [rel(s) for s in self.scenarios], "gaps": list(self.gaps),
                 "methods": list(self.methods), "config": rel(self.config),
                 "set": dict(self.fixed),
-                "grid": {k: list(v) for k, v in self.grid},
+                "grid": {k: list(v) for k, v in self.grid}, "grid_drivers": self.grid_drivers,
                 "method_set": {m: dict(o) for m, o in self.method_set}}
 
 
@@ -202,6 +215,10 @@ def load_experiment(path: str | Path, seeds: int | None = None,
             raise ConfigError(src, key, "must be a mapping of dotted paths")
     for k, v in grid.items():
         _as_list(v, f"grid.{k}", src)
+    grid_drivers = data.get("grid_drivers", "same")
+    if grid_drivers not in GRID_DRIVERS:
+        raise ConfigError(src, "grid_drivers", f"must be one of {', '.join(GRID_DRIVERS)}, got "
+                          f"{grid_drivers!r}")
     for m, over in method_set.items():
         if m not in methods:
             raise ConfigError(src, f"method_set.{m}", f"is not one of the experiment's methods "
@@ -214,4 +231,5 @@ def load_experiment(path: str | Path, seeds: int | None = None,
         fixed=tuple((str(k), v) for k, v in fixed.items()),
         grid=tuple((str(k), tuple(v)) for k, v in grid.items()),
         method_set=tuple((str(m), tuple((str(k), v) for k, v in o.items()))
-                         for m, o in method_set.items()))
+                         for m, o in method_set.items()),
+        grid_drivers=str(grid_drivers))

@@ -223,6 +223,7 @@ set:
     blind: 0.99
     safe: 0.01
 grid: {}
+grid_drivers: same
 method_set:
   pomdp_delay:
     planner.takeover_cost: -10000.0
