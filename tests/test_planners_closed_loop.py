@@ -62,14 +62,14 @@ def test_pomdp_does_not_alarm_drivers_whose_reaction_is_just_beginning() -> None
     who noticed are still in their 1 s delay), but not at 1.0 s, when the drivers who noticed
     the first alarm have just become attentive and an alarm would startle 40 % of them into a
     reflex brake. With the design's floor of 1e-3 it did, in every episode."""
-    cfg = load_config(overrides={"estimator.initial_belief": {"blind": 0.99, "safe": 0.01}})
+    prior = {"estimator.initial_belief": {"blind": 0.99, "safe": 0.01}}
+    cfg = load_config(overrides=prior)
     at_1s = []
     for s in range(10):
         r = run_episode(SCEN["cut_in"], cfg, make_method("pomdp"), seed=s, d_gap=8.5)
         assert r.summary["collided"] == 0
         at_1s += [st["warning"] for st in r.steps if abs(st["t"] - 1.0) < 1e-9]
     assert len(at_1s) == 10 and "alarm" not in at_1s
-    old = load_config(overrides={"estimator.initial_belief": {"blind": 0.99, "safe": 0.01},
-                                 "planner.belief_floor": 1e-3})
+    old = load_config(overrides={**prior, "planner.belief_floor": 1e-3})
     r = run_episode(SCEN["cut_in"], old, make_method("pomdp"), seed=0, d_gap=8.5)
     assert [st["warning"] for st in r.steps if abs(st["t"] - 1.0) < 1e-9] == ["alarm"]

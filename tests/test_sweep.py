@@ -10,14 +10,13 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
 import pandas as pd
 import pytest
 
 from warnsim.cli import main
 from warnsim.config import ConfigError
-from warnsim.experiment import load_experiment
+from warnsim.experiment import Experiment, load_experiment
 from warnsim.methods import METHODS
 from warnsim.sweep import sweep
 
@@ -130,7 +129,7 @@ def test_grid_drivers_same_or_independent(tmp_path: Path) -> None:
     indep = load_experiment(_write(tmp_path / "indep.yaml", text + "grid_drivers: independent\n"))
     plain = load_experiment(_write(tmp_path / "plain.yaml", text.split("grid:")[0]))
 
-    def seeds(exp: Any) -> dict[tuple, int]:
+    def seeds(exp: Experiment) -> dict[tuple, int]:
         return {(e.scenario, e.d_gap, e.grid, e.replicate): e.seed for e in exp.episodes()}
 
     s, i, p = seeds(same), seeds(indep), seeds(plain)
