@@ -142,11 +142,13 @@ class ReferenceSearch:
 
 
 def exhaustive_unobserved(ref: ReferenceSearch, worlds: list[tuple[Mode, float]], x0: float,
-                          v0: float, pred: Prediction) -> np.ndarray:
+                          v0: float, pred: Prediction, sequences: list | None = None
+                          ) -> np.ndarray:
     """The delay-aware spine by brute force: for every warning sequence, every world is
     simulated on its own. A world hears the warnings (and pays their cost) while no
     reaction has been observed in it -- while every action it took since the decision was
-    blind -- and warns no more afterwards. Returns max over sequences, grouped by w_0."""
+    blind -- and warns no more afterwards. Returns max over sequences, grouped by w_0
+    (over the given ``sequences`` only, when given; -inf for a w_0 none starts with)."""
     every, H, gamma = ref.every, ref.H, ref.gamma
     dt = ref.model.step_length
     memo: dict = {}
@@ -192,7 +194,8 @@ def exhaustive_unobserved(ref: ReferenceSearch, worlds: list[tuple[Mode, float]]
         return total
 
     best = np.full(len(WarningLevel), -math.inf)
-    for seq in itertools.product(list(WarningLevel), repeat=H):
+    for seq in sequences if sequences is not None else itertools.product(list(WarningLevel),
+                                                                         repeat=H):
         total = sum(p * world_return(m, x0, v0, 0, True, seq) for m, p in worlds)
         best[seq[0]] = max(best[seq[0]], total)
     return best

@@ -149,32 +149,12 @@ def test_same_seed_gives_byte_identical_csvs(tmp_path: Path) -> None:
     assert cfg.reward.v_desire == 11.0 and cfg.idm.v0 == 11.0
 
 
-def test_cli_bad_inputs_are_one_line_and_exit_2(tmp_path: Path, capsys) -> None:
-    base = ["run", str(SCENARIOS["hard_brake"]), "--out", str(tmp_path / "x")]
-    cases = [
-        (["run", str(tmp_path / "nope.yaml"), "--method", "none", "--out", str(tmp_path)],
-         "nope.yaml: file not found"),
-        ([*base, "--method", "magic"], "unknown method 'magic'; available: none, schedule"),
-        ([*base, "--method", "none", "--set", "planner.horizn=3"], "planner.horizn: unknown key"),
-        ([*base, "--method", "none", "--set", "planner.horizon=-1"], "must be in [1, inf)"),
-        ([*base, "--method", "none", "--set", "scenario.ego.sped=3"], "ego.sped: unknown key"),
-        ([*base, "--method", "none", "--gap", "-2"], "must be >= 0 m"),
-        ([*base, "--method", "schedule", "--schedule", "0.3:voice"], "not a decision instant"),
-        ([*base, "--method", "schedule", "--schedule", "0:beep"], "unknown warning 'beep'"),
-    ]
-    for args, needle in cases:
-        assert main(args) == 2, args
-        err = capsys.readouterr().err
-        assert needle in err, (args, err)
-        assert err.count("\n") == 1 and "Traceback" not in err
-
-
 def test_bad_scenario_fields_are_named(tmp_path: Path) -> None:
     text = SCENARIOS["hard_brake"].read_text()
     cases = {
         "ego: {speed: 11.0, lane: 0, position: 150.0, vtype: ego}": ("", "ego: required"),
         "target_speed: 8.0, ": ("", "dangerous.manoeuvre.target_speed: required"),
-        "decel: 8.0}": ("decel: fast}", "dangerous.manoeuvre.decel: must be a number"),
+        "decel: 8.0}": ("decel: fast}", "dangerous.manoeuvre.decel: must be a finite number"),
         "vtype: leader\n": ("vtype: truck\n", "dangerous.vtype: unknown vehicle type 'truck'"),
         "sumocfg: hard_brake.sumocfg": ("sumocfg: missing.sumocfg", "sumocfg: SUMO configuration"),
         "duration: 8.0 ": ("duraton: 8.0 ", "duraton: unknown key"),

@@ -42,7 +42,9 @@ def test_decisions_are_logged_and_consistent(tmp_path: Path) -> None:
     assert list(names[q.argmax(axis=1)]) == list(dec.chosen)
     issued = steps[steps.warning != ""].warning.tolist()
     assert issued == list(dec.chosen)
-    assert (dec.wall_ms > 0).all() and len(dec) == len(issued)
+    assert len(dec) == len(issued) and "wall_ms" not in dec.columns
+    timing = pd.read_csv(out / "timing.csv")  # wall times apart: decisions.csv is reproducible
+    assert list(timing.t) == list(dec.t) and (timing.wall_ms > 0).all()
     first = dec.roots[0]
     assert "BLIND:0.5" in first and "SAFE:0.5" in first
 

@@ -17,6 +17,7 @@ from warnsim.planner.delay import DelayAwareSearch
 from warnsim.planner.prediction import make_predictor
 from warnsim.planner.search import TreeSearch
 from warnsim.transition import TransitionModel
+from warnsim.warning import WarningLevel
 
 PREDICTORS = ("oracle", "constant_velocity", "constant_acceleration")
 
@@ -90,10 +91,16 @@ def test_delay_aware_dynamic_program_equals_exhaustive_search(horizon, T_D_steps
             belief[space.index[m]] += p
         for m, p in just:
             expired[space.index[m]] += p
-        q_dp, mass = delay.q_values(scene.ego_s, scene.ego_v, pred, belief, expired, 0.0)
+        q_dp, mass, plans = delay.q_values(scene.ego_s, scene.ego_v, pred, belief, expired, 0.0)
         q_all = exhaustive_unobserved(ref, worlds + just, scene.ego_s, scene.ego_v, pred)
         assert mass == pytest.approx(sum(p for _, p in worlds + just))
         np.testing.assert_allclose(q_dp, q_all, rtol=1e-9, atol=1e-6, err_msg=f"scene {i}")
+        # each plan starts with its warning and achieves its Q (after the spine's contact,
+        # -1, nothing matters: evaluated as no warning)
+        assert list(plans[:, 0]) == list(range(len(q_dp)))
+        seqs = [tuple(WarningLevel(max(int(w), 0)) for w in row) for row in plans]
+        q_plan = exhaustive_unobserved(ref, worlds + just, scene.ego_s, scene.ego_v, pred, seqs)
+        np.testing.assert_allclose(q_plan, q_dp, rtol=1e-9, atol=1e-6, err_msg=f"plan {i}")
 
 
 def test_collision_penalty_makes_takeover_emerge() -> None:

@@ -9,14 +9,16 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
+import warnsim.sweep
 from warnsim.cli import main
 from warnsim.config import ConfigError
-from warnsim.experiment import Experiment, load_experiment
+from warnsim.experiment import EpisodeSpec, Experiment, load_experiment
 from warnsim.methods import METHODS
 from warnsim.sweep import sweep
 
@@ -84,20 +86,125 @@ def test_sigkill_mid_way_then_resume_gives_the_same_file(tmp_path: Path,
         sweep(load_experiment(SMOKE, seeds=5), out, resume=True, progress=io.StringIO())
 
 
-def test_a_failing_episode_is_recorded_and_the_rest_complete(tmp_path: Path,
-                                                             capsys) -> None:
-    exp = tmp_path / "bad.yaml"
-    exp.write_text(SMOKE.read_text().replace("driver.T_D: [0.8, 1.2]",
-                                             "planner.horizon: [4, -1]").replace(
-        "../sumo_scenarios", str(ROOT / "sumo_scenarios")))
-    status = main(["sweep", str(exp), "--out", str(tmp_path / "o"), "--workers", "2"])
-    assert status == 1
+def _smoke(tmp_path: Path, text: str | None = None) -> Path:
+    exp = tmp_path / "smoke.yaml"
+    exp.write_text((text or SMOKE.read_text()).replace("../sumo_scenarios",
+                                                       str(ROOT / "sumo_scenarios")))
+    return exp
+
+
+def _failing_on(monkeypatch: pytest.MonkeyPatch, bad: Callable[[EpisodeSpec], None]) -> None:
+    """Make ``run_one`` call ``bad(spec)`` first; worker processes are forked, so they
+    inherit the patch."""
+    real = warnsim.sweep.run_one
+
+    def run_one(exp: Experiment, spec: EpisodeSpec, steps_dir: str | None) -> dict:
+        bad(spec)
+        return real(exp, spec, steps_dir)
+
+    monkeypatch.setattr(warnsim.sweep, "run_one", run_one)
+
+
+def test_a_failing_episode_is_recorded_and_the_rest_complete(
+        tmp_path: Path, reference: bytes, monkeypatch: pytest.MonkeyPatch, capsys) -> None:
+    def bad(spec: EpisodeSpec) -> None:
+        if spec.method == "pomdp" and spec.replicate == 1:
+            raise RuntimeError("boom in the episode")
+
+    _failing_on(monkeypatch, bad)
+    out = tmp_path / "o"
+    assert main(["sweep", str(_smoke(tmp_path)), "--out", str(out), "--workers", "2"]) == 1
+    fails = pd.read_csv(out / "failures.csv")
+    done = pd.read_csv(out / "episodes.csv")
+    assert len(done) == 56 and len(fails) == 8  # 2 scenarios x 2 gaps x 2 T_D x 1 replicate
+    assert (fails.method == "pomdp").all() and (fails.replicate == 1).all()
+    assert fails.error.str.fullmatch("RuntimeError: boom in the episode").all()
+    assert "8 failed" in capsys.readouterr().out
+    # once the cause is gone, --resume runs the failed episodes only, and the file is whole
+    monkeypatch.undo()
+    assert main(["sweep", str(_smoke(tmp_path)), "--out", str(out), "--resume"]) == 0
+    assert (out / "episodes.csv").read_bytes() == reference
+    assert len(pd.read_csv(out / "failures.csv")) == 0
+
+
+def test_a_killed_worker_is_replaced_and_its_episode_recorded(
+        tmp_path: Path, reference: bytes, monkeypatch: pytest.MonkeyPatch) -> None:
+    """SIGKILL inside a worker (as the OOM killer or a SUMO segfault does): the pool is
+    restarted, an episode that kills its worker once runs again, one that kills it twice
+    is a failure, and every other episode completes."""
+    flag = tmp_path / "killed_once"
+
+    def bad(spec: EpisodeSpec) -> None:
+        if (spec.scenario, spec.d_gap, spec.method, spec.replicate) == \
+                ("cut_in", 18.5, "rule_reissue", 2) and spec.grid == (("driver.T_D", 1.2),):
+            os.kill(os.getpid(), signal.SIGKILL)  # every time
+        if (spec.scenario, spec.method, spec.replicate) == ("hard_brake", "pomdp", 0) \
+                and not flag.exists():
+            flag.touch()
+            os.kill(os.getpid(), signal.SIGKILL)  # once
+
+    _failing_on(monkeypatch, bad)
+    res = sweep(load_experiment(_smoke(tmp_path)), tmp_path / "o", workers=2,
+                progress=io.StringIO())
+    assert res == {"episodes": 64, "written": 63, "failed": 1, "interrupted": False}
     fails = pd.read_csv(tmp_path / "o" / "failures.csv")
-    done = pd.read_csv(tmp_path / "o" / "episodes.csv")
-    assert len(done) == 32 and (done["planner.horizon"] == 4).all()
-    assert len(fails) == 32 and (fails["planner.horizon"] == -1).all()
-    assert fails.error.str.contains("planner.horizon: must be in").all()
-    assert "32 failed" in capsys.readouterr().out
+    assert fails[["scenario", "d_gap", "method", "replicate"]].values.tolist() == [
+        ["cut_in", 18.5, "rule_reissue", 2]]
+    assert "worker process died twice" in fails.error[0]
+    ref = reference.decode().splitlines(keepends=True)
+    lost = [line for line in ref if line.startswith("cut_in,rule_reissue,18.5,")
+            and line.rstrip().endswith(",1.2,2")]
+    assert len(lost) == 1
+    assert (tmp_path / "o" / "episodes.csv").read_text() == "".join(
+        line for line in ref if line not in lost)
+
+
+def test_resume_is_refused_when_anything_that_changes_an_episode_changed(
+        tmp_path: Path) -> None:
+    """The fingerprint covers the experiment, the scenario file and its SUMO files, each
+    method's resolved configuration and warnsim itself; each change is named."""
+    sc_dir = tmp_path / "hard_brake"
+    sc_dir.mkdir()
+    for f in (ROOT / "sumo_scenarios" / "hard_brake").iterdir():
+        (sc_dir / f.name).write_bytes(f.read_bytes())
+    exp = tmp_path / "e.yaml"
+    exp.write_text(f"name: e\nseeds: 2\nscenarios: [{sc_dir / 'scenario.yaml'}]\n"
+                   "gaps: [13.5]\nmethods: [none, rule]\n")
+    out = tmp_path / "o"
+    assert sweep(load_experiment(exp), out, workers=1, progress=io.StringIO())["written"] == 4
+    assert sweep(load_experiment(exp), out, workers=1, resume=True,
+                 progress=io.StringIO())["written"] == 4  # unchanged: resumes
+
+    def refused(needle: str) -> None:
+        with pytest.raises(ConfigError, match="different experiment") as info:
+            sweep(load_experiment(exp), out, resume=True, progress=io.StringIO())
+        assert needle in str(info.value), str(info.value)
+
+    scenario = sc_dir / "scenario.yaml"
+    text = scenario.read_text()
+    scenario.write_text(text.replace("offset: 60.0", "offset: 65.0"))
+    refused("scenario hard_brake")
+    scenario.write_text(text)
+    net = sc_dir / "road.net.xml"
+    net_text = net.read_text()
+    net.write_text(net_text.replace('speed="50.00"', 'speed="49.00"'))
+    refused("with its SUMO files")
+    net.write_text(net_text)
+    exp.write_text(exp.read_text() + "set: {transition.BLIND.alarm: {UNCHANGED: 0.5, "
+                   "DELAY(BLIND->SAFE): 0.5}}\n")
+    refused("configuration of rule")
+    # and with everything as it was, the resume is accepted again
+    exp.write_text(exp.read_text().split("set:")[0])
+    assert sweep(load_experiment(exp), out, resume=True, progress=io.StringIO())["written"] == 4
+
+
+def test_a_bad_grid_value_is_an_error_before_any_episode(tmp_path: Path, capsys) -> None:
+    exp = _smoke(tmp_path, SMOKE.read_text().replace("driver.T_D: [0.8, 1.2]",
+                                                     "planner.horizon: [4, -1]"))
+    assert main(["sweep", str(exp), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "grid value -1" in err and "grid.planner.horizon: must be in [1, 40]" in err
+    assert not (tmp_path / "o").exists()
 
 
 def test_bad_experiments_are_one_clear_error(tmp_path: Path) -> None:
@@ -106,7 +213,7 @@ def test_bad_experiments_are_one_clear_error(tmp_path: Path) -> None:
     cases = {
         base.replace("rule_reissue", "magic"): "methods.1: unknown method 'magic'",
         base.replace("seeds: 4", "seedz: 4"): "seedz: unknown key",
-        base.replace("gaps: [8.5, 18.5]", "gaps: [8.5, -1]"): "gaps.1: must be a number >= 0",
+        base.replace("gaps: [8.5, 18.5]", "gaps: [8.5, -1]"): "gaps.1: must be a finite",
         base.replace("hard_brake/scenario.yaml", "nowhere/scenario.yaml"): "not found",
     }
     for text, needle in cases.items():

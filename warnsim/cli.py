@@ -6,13 +6,30 @@ from __future__ import annotations
 
 import argparse
 import sys
+import typing
 from collections.abc import Sequence
+from pathlib import Path
 
 from warnsim.config import ConfigError, dump_yaml, load_config, parse_override, split_overrides
 
 
 class UsageError(Exception):
     """A bad command-line input: one line on stderr, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (no usage block), exit status 2."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        self.exit(2, f"warnsim: error: {self.prog}: {message} (see {self.prog} --help)\n")
+
+
+def _out_dir(path: str, option: str = "--out") -> Path:
+    """An output directory that is not an existing file (checked before any work)."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"{option} {path}: exists and is not a directory")
+    return out
 
 
 def _overrides(items: Sequence[str] | None) -> dict:
@@ -24,35 +41,43 @@ def _overrides(items: Sequence[str] | None) -> dict:
 
 
 def _cmd_run(ns: argparse.Namespace) -> int:
-    from pathlib import Path
+    import dataclasses
+    import os
 
     from warnsim.episode import resolve_config, run_episode
     from warnsim.methods import UnknownMethodError, make_method
-    from warnsim.outputs import write_decisions, write_episodes, write_steps
+    from warnsim.outputs import write_decisions, write_episodes, write_steps, write_timing
     from warnsim.scenario import load_scenario
 
+    if ns.seed < 0:
+        raise UsageError(f"--seed must be an integer >= 0, got {ns.seed}")
+    if ns.schedule is not None and ns.method != "schedule":
+        raise UsageError("--schedule is only for --method schedule")
+    if ns.method == "schedule" and ns.schedule is None:
+        raise UsageError("--method schedule needs --schedule TIME:WARNING[,TIME:WARNING...]")
+    out = _out_dir(ns.out)
     cfg_over, sc_over = split_overrides(_overrides(ns.set))
     scenario = load_scenario(ns.scenario, sc_over)
     if ns.gap is not None:
         scenario = scenario.with_gap(ns.gap)
     cfg = load_config(ns.config, cfg_over)
-    options = {"schedule": ns.schedule} if ns.schedule else {}
+    options = {"schedule": ns.schedule} if ns.schedule is not None else {}
     try:
         method = make_method(ns.method, **options)
-    except (UnknownMethodError, ValueError) as exc:
+    except UnknownMethodError as exc:
         raise UsageError(f"--method {ns.method}: {exc}") from None
-    try:
-        result = run_episode(scenario, cfg, method, seed=ns.seed)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
-    out = Path(ns.out)
+    result = run_episode(scenario, cfg, method, seed=ns.seed)
     out.mkdir(parents=True, exist_ok=True)
     write_steps(out / "steps.csv", result)
     write_episodes(out / "episodes.csv", [result.summary])
     if result.decisions:
         write_decisions(out / "decisions.csv", result)
+    write_timing(out / "timing.csv", result)
     (out / "config.yaml").write_text(dump_yaml(resolve_config(cfg, scenario)))
-    (out / "scenario.yaml").write_text(dump_yaml(scenario))
+    # reloadable from there: its SUMO configuration relative to the output directory
+    sumocfg = os.path.relpath(scenario.sumocfg_path.resolve(), out.resolve())
+    (out / "scenario.yaml").write_text(dump_yaml(dataclasses.replace(scenario,
+                                                                     sumocfg=sumocfg)))
     s = result.summary
     print(f"{s['scenario']} d_gap={s['d_gap']} method={s['method']} seed={s['seed']}: "
           f"collided={s['collided']} reward_traj={s['reward_traj']:.2f} "
@@ -68,8 +93,13 @@ def _cmd_sweep(ns: argparse.Namespace) -> int:
         raise UsageError(f"--workers must be >= 1, got {ns.workers}")
     if ns.seeds is not None and ns.seeds < 1:
         raise UsageError(f"--seeds must be >= 1, got {ns.seeds}")
+    if ns.scheduler is not None and ns.executor != "dask":
+        raise UsageError("--scheduler is only for --executor dask")
+    if not ns.connect_timeout > 0:
+        raise UsageError(f"--connect-timeout must be > 0 s, got {ns.connect_timeout}")
+    _out_dir(ns.out)
     return run_cli(ns.experiment, ns.out, ns.workers, ns.executor, ns.scheduler, ns.seeds,
-                   ns.resume, ns.steps)
+                   ns.resume, ns.steps, ns.connect_timeout)
 
 
 def _cmd_report(ns: argparse.Namespace) -> int:
@@ -84,6 +114,8 @@ def _cmd_report(ns: argparse.Namespace) -> int:
 def _cmd_bench(ns: argparse.Namespace) -> int:
     from warnsim.bench import run
 
+    if ns.n is not None and ns.n < 1:
+        raise UsageError(f"bench {ns.what}: -n must be >= 1, got {ns.n}")
     return run(ns.what, ns.json, ns.n)
 
 
@@ -94,7 +126,7 @@ def _cmd_config(ns: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="warnsim", description="Decide when and how to warn a driver (none, text, voice, "
         "alarm, take-over) and measure it in closed loop in Eclipse SUMO.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -127,6 +159,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seeds", type=int, help="replicates per grid point (overrides the file)")
     p.add_argument("--resume", action="store_true", help="complete an interrupted sweep")
     p.add_argument("--steps", action="store_true", help="also write each episode's steps.csv")
+    p.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
+                   help="with --scheduler: seconds to wait for the scheduler (default 10)")
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("report", help="summary tables and figures of a sweep")

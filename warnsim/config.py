@@ -22,6 +22,7 @@ import dataclasses
 import functools
 import math
 import re
+import statistics
 import types
 import typing
 from collections.abc import Mapping
@@ -34,8 +35,25 @@ import yaml
 
 from warnsim.warning import WARNINGS
 
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""PyYAML's safe loader, in C where libyaml is there (10x faster; the same documents)."""
+
 PROB_TOL = 1e-9
 """Tolerance on a probability row summing to one."""
+
+MAX_HORIZON = 40
+"""Largest ``planner.horizon`` (planner steps)."""
+MAX_LOOKAHEAD_S = 20.0
+"""Largest ``planner.horizon * planner.dt`` (s): 220 m ahead at the paper's 11 m/s."""
+MAX_DRIVER_TIME_S = 10.0
+"""Largest value a ``driver.T_D`` or ``driver.T_R`` population may take (s); measured
+reaction times are 0.7-2 s (README, "Defaults and their sources")."""
+MAX_DELAY_LAG = 6
+"""``pomdp_delay`` needs ``floor(T_D / planner.dt) <= 6`` for the nominal ``T_D``: its
+dynamic program has ``5 ** floor(T_D / dt)`` states (6: about 45 ms a decision, 7: 4x that)."""
+
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
 
 
 class ConfigError(ValueError):
@@ -46,7 +64,8 @@ class ConfigError(ValueError):
         self.path = path
         self.reason = message
         where = f"{source}: {path}" if path else source
-        super().__init__(f"{where}: {message}")
+        # one line whatever a key or value holds: control characters shown escaped
+        super().__init__(_CONTROL.sub(lambda m: repr(m.group())[1:-1], f"{where}: {message}"))
 
 
 @dataclass(frozen=True)
@@ -113,28 +132,46 @@ class Population:
             "lognormal": lambda: p["median"],
         }[self.dist]()
 
+    @property
+    def upper(self) -> float:
+        """The largest value a draw can take (seconds)."""
+        p = dict(self.params)
+        return p["value"] if self.dist == "fixed" else p["high"]
+
     def sample(self, rng: Any) -> float:
-        """One draw (seconds) with a ``numpy.random.Generator``; truncation by rejection."""
+        """One draw (seconds) with a ``numpy.random.Generator``: one uniform, mapped through
+        the inverse CDF of the (truncated) distribution, so a narrow truncation costs nothing
+        and never fails."""
         p = dict(self.params)
         if self.dist == "fixed":
             return p["value"]
         if self.dist == "uniform":
             return float(rng.uniform(p["low"], p["high"]))
-        for _ in range(10_000):
-            if self.dist == "normal":
-                x = float(rng.normal(p["mean"], p["std"]))
-            else:
-                x = float(p["median"] * math.exp(rng.normal(0.0, p["sigma"])))
-            if p["low"] <= x <= p["high"]:
-                return x
-        raise RuntimeError(f"population {self} rejected 10000 draws: truncation too narrow")
+        u = float(rng.uniform())
+        if self.dist == "normal":
+            mu, sigma, lo, hi = p["mean"], p["std"], p["low"], p["high"]
+        else:  # lognormal: a truncated normal in log space
+            mu, sigma = math.log(p["median"]) if p["median"] > 0 else -math.inf, p["sigma"]
+            lo = math.log(p["low"]) if p["low"] > 0 else -math.inf
+            hi = math.log(p["high"]) if p["high"] > 0 else -math.inf
+        if sigma == 0.0 or lo == hi or not math.isfinite(mu):
+            x = mu
+        else:
+            dist = statistics.NormalDist(mu, sigma)
+            c_lo = dist.cdf(lo) if math.isfinite(lo) else 0.0
+            c_hi = dist.cdf(hi)
+            q = c_lo + u * (c_hi - c_lo)
+            x = dist.inv_cdf(q) if 0.0 < q < 1.0 else (lo if q <= 0.0 else hi)
+            x = min(max(x, lo), hi)
+        return float(x) if self.dist == "normal" else (
+            float(math.exp(x)) if math.isfinite(x) else 0.0)
 
     @classmethod
     def from_yaml(cls, value: Any, where: Where) -> Population:
         if _is_number(value):
             v = float(value)
-            if v < 0:
-                raise where.error(f"must be >= 0 seconds, got {value!r}")
+            if not math.isfinite(v) or v < 0:
+                raise where.error(f"must be a finite number >= 0 seconds, got {value!r}")
             return cls.fixed(v)
         if not isinstance(value, Mapping):
             raise where.error(
@@ -142,7 +179,7 @@ class Population:
                 f"got {_tname(value)}"
             )
         dist = value.get("dist")
-        if dist not in cls.KEYS:
+        if not isinstance(dist, str) or dist not in cls.KEYS:
             raise where.child("dist").error(f"must be one of {sorted(cls.KEYS)}, got {dist!r}")
         keys = cls.KEYS[dist]
         extra = sorted(set(value) - {"dist", *keys})
@@ -294,7 +331,7 @@ class TransitionTable:
 def _load_default_transition() -> TransitionTable:
     path = Path(__file__).with_name("data") / "transition_default.yaml"
     with path.open() as fh:
-        data = yaml.safe_load(fh)
+        data = yaml.load(fh, Loader=SAFE_LOADER)
     return TransitionTable.from_yaml(data, Where(str(path), "transition"))
 
 
@@ -373,13 +410,24 @@ class DriverParams:
 
     initial_mode: InitialMode = _f(InitialMode.blind, "ground-truth mode at t = 0 (paper VI-A)")
     T_D: Population = _f(Population.fixed(1.0), "reaction delay, s (Summala 2000: 1.0-1.3 s "
-                                                "unalerted; Green 2000)")
-    T_R: Population = _f(Population.fixed(1.0), "duration of the reflex brake, s (design)")
+                                                "unalerted; Green 2000); at most "
+                                                f"{MAX_DRIVER_TIME_S:g} s; pomdp_delay needs "
+                                                "floor(nominal / planner.dt) <= "
+                                                f"{MAX_DELAY_LAG}")
+    T_R: Population = _f(Population.fixed(1.0), "duration of the reflex brake, s (design); at "
+                                                f"most {MAX_DRIVER_TIME_S:g} s")
     action_noise_sigma: float = _f(0.1, "std of the ground-truth action noise, m/s^2", lo=0.0)
     likelihood_sigma: float = _f(0.3, "std of the estimator's Gaussian likelihood, m/s^2", lo=0.0,
                                  lo_open=True)
     a_decelerate: float = _f(-4.0, "BRAKE's fixed acceleration, m/s^2 (negative)", hi=0.0,
                              hi_open=True)
+
+    def __post_init__(self) -> None:
+        for name in ("T_D", "T_R"):
+            pop: Population = getattr(self, name)
+            if pop.upper > MAX_DRIVER_TIME_S:
+                raise ConfigError("config", name, f"draws up to {pop.upper:g} s; at most "
+                                  f"{MAX_DRIVER_TIME_S:g} s are allowed")
 
 
 @dataclass(frozen=True)
@@ -423,7 +471,9 @@ class PlannerParams:
     """Optimal warning searcher of paper section V."""
 
     dt: float = _f(0.5, "planner step and decision period, s (paper)", lo=0.0, lo_open=True)
-    horizon: int = _f(10, "search horizon in planner steps (paper: 10, i.e. 5 s)", lo=1)
+    horizon: int = _f(10, "search horizon in planner steps (paper: 10, i.e. 5 s); at most "
+                          f"{MAX_HORIZON}, and horizon x dt at most {MAX_LOOKAHEAD_S:g} s (a "
+                          "decision's cost grows linearly with both)", lo=1, hi=MAX_HORIZON)
     discount: float = _f(0.95, "discount gamma per planner step", lo=0.0, hi=1.0)
     Th_safety: float = _f(0.2, "eq. 9 threshold on b(BLIND)", lo=0.0, hi=1.0)
     collision_penalty: float = _f(1e12, "finite collision cost, charged once per branch", lo=0.0)
@@ -433,6 +483,11 @@ class PlannerParams:
                                    "design's 1e-3 makes it chase twice-ignored alarms: README)",
                              lo=0.0, hi=1.0)
     predictor: Predictor = _f(Predictor.oracle, "prediction model g of the other vehicles")
+
+    def __post_init__(self) -> None:
+        if self.horizon * self.dt > MAX_LOOKAHEAD_S + 1e-9:
+            raise ConfigError("config", "horizon", f"horizon x dt = {self.horizon} x {self.dt} s "
+                              f"= {self.horizon * self.dt:g} s; at most {MAX_LOOKAHEAD_S:g} s")
 
 
 @dataclass(frozen=True)
@@ -566,7 +621,7 @@ def _build_dataclass(cls: Any, value: Any, where: Where) -> Any:
     if not isinstance(value, Mapping):
         raise where.error(f"must be a mapping, got {_tname(value)}")
     hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls)}
+    fields = {f.name: f for f in dataclasses.fields(cls) if not f.metadata.get("internal")}
     for key in value:
         if key not in fields:
             raise where.child(str(key)).error(
@@ -577,8 +632,9 @@ def _build_dataclass(cls: Any, value: Any, where: Where) -> Any:
             kwargs[name] = _build(hints[name], value[name], where.child(name), f.metadata)
     try:
         return cls(**kwargs)
-    except ConfigError as exc:  # cross-field checks in __post_init__
-        raise ConfigError(where.source, exc.path, exc.reason) from None
+    except ConfigError as exc:  # cross-field checks in __post_init__, paths relative to cls
+        raise ConfigError(where.source, where.child(exc.path).path if exc.path else where.path,
+                          exc.reason) from None
 
 
 def to_plain(obj: Any) -> Any:
@@ -608,7 +664,9 @@ def parse_override(text: str) -> tuple[str, Any]:
     try:
         value = yaml.safe_load(raw) if raw.strip() else None
     except yaml.YAMLError as exc:
-        raise ConfigError("--set", key, f"value is not valid YAML: {exc}") from None
+        problem = getattr(exc, "problem", None) or type(exc).__name__
+        raise ConfigError(f"--set {text}", key, f"value is not valid YAML ({problem}); quote "
+                          "a string, e.g. KEY='a: b'") from None
     return key, value
 
 
@@ -659,7 +717,7 @@ def read_yaml(path: str | Path) -> Any:
         raise ConfigError(str(p), "", "file not found")
     try:
         with p.open() as fh:
-            return yaml.safe_load(fh)
+            return yaml.load(fh, Loader=SAFE_LOADER)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -667,16 +725,38 @@ def read_yaml(path: str | Path) -> Any:
                           f"{getattr(exc, 'problem', None) or exc}") from None
 
 
+Origins = Mapping[str, tuple[str, str]]
+"""Where each override came from, for error messages: ``key -> (source, path prefix)``, e.g.
+``{"planner.horizon": ("runners/x.yaml", "set.")}``; the default is ``("--set KEY=VALUE",
+"")``."""
+
+
 def build_config(data: Any, source: str = "config",
-                 overrides: Mapping[str, Any] | None = None) -> Config:
+                 overrides: Mapping[str, Any] | None = None,
+                 origins: Origins | None = None) -> Config:
     """A :class:`Config` from plain data (as read from YAML), with optional overrides."""
     overrides = dict(overrides or {})
     if data is None:
         data = {}
     if not isinstance(data, Mapping):
         raise ConfigError(source, "", f"top level must be a mapping, got {_tname(data)}")
-    merged = apply_overrides(_with_custom_defaults(data, overrides), overrides)
-    return build_checked(Config, merged, source, overrides)
+    try:
+        merged = apply_overrides(_with_custom_defaults(data, overrides), overrides)
+    except ConfigError as exc:
+        raise override_error(exc, overrides, origins) from None
+    return build_checked(Config, merged, source, overrides, origins)
+
+
+def override_error(exc: ConfigError, overrides: Mapping[str, Any], origins: Origins | None,
+                   default_prefix: str = "") -> ConfigError:
+    """``exc`` renamed after the override that touched its key (``origins`` or ``--set``);
+    unchanged when no override did."""
+    for key, value in overrides.items():
+        if exc.path == key or exc.path.startswith(key + ".") or key.startswith(exc.path + "."):
+            source, prefix = (origins or {}).get(
+                key, (f"--set {default_prefix}{key}={value!r}", ""))
+            return ConfigError(source, prefix + exc.path, exc.reason)
+    return exc
 
 
 def _with_custom_defaults(data: Mapping[str, Any], overrides: Mapping[str, Any]
@@ -715,23 +795,22 @@ def _default_of(cls: Any, name: str) -> Any:
 
 
 def build_checked(cls: Any, merged: Mapping[str, Any], source: str,
-                  overrides: Mapping[str, Any]) -> Any:
-    """Build ``cls`` from data; an error in an overridden path names the ``--set`` it came from."""
+                  overrides: Mapping[str, Any], origins: Origins | None = None) -> Any:
+    """Build ``cls`` from data; an error in an overridden path names the override it came
+    from (its ``origins`` entry, else ``--set KEY=VALUE``)."""
     try:
         return _build_dataclass(cls, merged, Where(source, ""))
     except ConfigError as exc:
-        for key, value in overrides.items():
-            if exc.path == key or exc.path.startswith(key + ".") or key.startswith(exc.path + "."):
-                raise ConfigError(f"--set {key}={value!r}", exc.path, exc.reason) from None
-        raise
+        raise override_error(exc, overrides, origins) from None
 
 
 def load_config(path: str | Path | None = None,
-                overrides: Mapping[str, Any] | None = None) -> Config:
+                overrides: Mapping[str, Any] | None = None,
+                origins: Origins | None = None) -> Config:
     """Load a configuration file (``None``: the defaults) and apply dotted-path overrides."""
     if path is None:
-        return build_config({}, "defaults", overrides)
-    return build_config(read_yaml(path), str(path), overrides)
+        return build_config({}, "defaults", overrides, origins)
+    return build_config(read_yaml(path), str(path), overrides, origins)
 
 
 def field_docs(cls: Any = Config, prefix: str = "") -> list[tuple[str, Any, str]]:

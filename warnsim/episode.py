@@ -41,7 +41,7 @@ from warnsim.warning import WarningLevel
 EPISODE_COLUMNS = (
     "scenario", "method", "d_gap", "seed", "collided", "collision_time", "reward_traj",
     "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover", "min_gap", "min_ttc",
-    "max_decel", "first_warning_time", "max_jerk", "min_thw", "max_drac",
+    "max_decel", "first_warning_time", "max_jerk", "min_thw", "max_drac", "belief_fallbacks",
 )
 STEP_COLUMNS = ("t", "ego_s", "ego_v", "ego_a", "leader_id", "gap", "rel_speed", "ttc",
                 "true_mode", "warning")
@@ -66,12 +66,14 @@ def decision_steps(cfg: Config, scenario: Scenario) -> int:
 
 @dataclass
 class EpisodeResult:
-    """The episode's summary row, its per-step rows and its decision log."""
+    """The episode's summary row, its per-step rows, its decision log and the wall time of
+    each decision (ms; kept apart from the log, which is deterministic given the seed)."""
 
     summary: dict[str, Any]
     steps: list[dict[str, Any]] = field(default_factory=list)
     belief_labels: tuple[str, ...] = ()
     decisions: list[dict[str, Any]] = field(default_factory=list)
+    decision_wall_ms: list[tuple[float, float]] = field(default_factory=list)
 
 
 def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed: int,
@@ -85,6 +87,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     cfg = resolve_config(cfg, scenario)
     dt = scenario.step_length
     every = decision_steps(cfg, scenario)
+    method.check(cfg, scenario)
     model = DriverModel.from_config(cfg, cfg.reward.v_desire, dt)  # type: ignore[arg-type]
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     driver = GroundTruthDriver.from_config(cfg, model, rng)
@@ -97,6 +100,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
 
     steps: list[dict[str, Any]] = []
     decisions: list[dict[str, Any]] = []
+    wall_ms: list[tuple[float, float]] = []
     counts = dict.fromkeys(WarningLevel, 0)
     reward = warning_cost = 0.0
     gaps: list[float] = []
@@ -118,14 +122,14 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             warning = WarningLevel.none
             decided = k % every == 0
             if decided:
-                obs = Observation(t, scene, li, gap, v_lead, ttc, driver.mode)
+                obs = Observation(t, scene, li, gap, v_lead, ttc,
+                                  driver.mode if method.oracle else None)
                 w0 = time.perf_counter()
                 warning = WarningLevel(method.decide(obs, belief))
-                wall = time.perf_counter() - w0
+                wall_ms.append((t, (time.perf_counter() - w0) * 1e3))
                 log = method.last_decision()
                 if log is not None:
-                    decisions.append({"t": t, **log, "chosen": warning.name,
-                                      "wall_ms": wall * 1e3})
+                    decisions.append({"t": t, **log, "chosen": warning.name})
                 driver.warn(warning)
                 belief.predict(warning)
                 if warning is not WarningLevel.none:
@@ -168,6 +172,6 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
         "min_gap": measures["min_gap"], "min_ttc": measures["min_ttc"],
         "max_decel": measures["max_decel"], "first_warning_time": first_warning,
         "max_jerk": measures["max_jerk"], "min_thw": measures["min_thw"],
-        "max_drac": measures["max_drac"],
+        "max_drac": measures["max_drac"], "belief_fallbacks": belief.n_fallbacks,
     }
-    return EpisodeResult(summary, steps, nominal.labels, decisions)
+    return EpisodeResult(summary, steps, nominal.labels, decisions, wall_ms)

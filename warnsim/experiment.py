@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -100,6 +101,23 @@ class Experiment:
         out.update(dict(grid))
         return out
 
+    def origins(self, method: str, grid: tuple[tuple[str, Any], ...]
+                ) -> tuple[dict[str, tuple[str, str]], dict[str, tuple[str, str]]]:
+        """Where each override of :meth:`overrides` comes from in the experiment file, for
+        error messages: ``(configuration keys, scenario keys without 'scenario.')``."""
+        cfg: dict[str, tuple[str, str]] = {}
+        sc: dict[str, tuple[str, str]] = {}
+        sections = [(k, (self.path, "set.")) for k, _ in self.fixed]
+        sections += [(k, (self.path, f"method_set.{method}."))
+                     for k, _ in dict(self.method_set).get(method, ())]
+        sections += [(k, (f"{self.path} (grid value {v!r})", "grid.")) for k, v in grid]
+        for key, (source, prefix) in sections:
+            if key.startswith("scenario."):
+                sc[key[len("scenario."):]] = (source, prefix + "scenario.")
+            else:
+                cfg[key] = (source, prefix)
+        return cfg, sc
+
     def episodes(self) -> list[EpisodeSpec]:
         specs = []
         for sc_path in self.scenarios:
@@ -143,15 +161,41 @@ def episode_seed(exp_seed: int, scenario: str, d_gap: float, grid: tuple, replic
 
 
 def scenario_name(path: str) -> str:
-    data = yaml.safe_load(Path(path).read_text())
+    data = read_yaml(path)
     return str(data.get("name", Path(path).parent.name)) if isinstance(data, dict) else \
         Path(path).parent.name
 
 
+MAX_EPISODES = 10_000_000
+"""Largest experiment (episodes); beyond it even listing the episodes takes minutes."""
+
+
 def _as_list(value: Any, path: str, source: str) -> list[Any]:
     if not isinstance(value, list) or not value:
-        raise ConfigError(source, path, f"must be a non-empty list, got {value!r}")
+        raise ConfigError(source, path, f"must be a non-empty list, got {_short(value)}")
     return value
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _unique(values: list[Any], path: str, source: str, what: str = "value") -> None:
+    """Each value once: a repeated one would run (and count) the same episodes twice."""
+    seen: list[Any] = []
+    for i, v in enumerate(values):
+        key = yaml.safe_dump(v, sort_keys=True)
+        if key in seen:
+            raise ConfigError(source, f"{path}.{i}", f"{what} {_short(v)} is given twice")
+        seen.append(key)
+
+
+def _check_paths(section: Mapping[Any, Any], where: str, source: str) -> None:
+    for key in section:
+        if not isinstance(key, str) or not key or any(not part for part in key.split(".")):
+            raise ConfigError(source, f"{where}.{key}", "must be a dotted path like "
+                              "planner.horizon (scenario.* for the scenario)")
 
 
 def load_experiment(path: str | Path, seeds: int | None = None,
@@ -169,18 +213,33 @@ def load_experiment(path: str | Path, seeds: int | None = None,
         if key not in data:
             raise ConfigError(src, key, "required")
     base = p.parent
-    scenarios = []
+    scenarios: list[str] = []
+    names: list[str] = []
     for i, s in enumerate(_as_list(data["scenarios"], "scenarios", src)):
-        sp = (base / str(s)).resolve()
+        if not isinstance(s, str) or not s:
+            raise ConfigError(src, f"scenarios.{i}", f"must be a file path, got {_short(s)}")
+        sp = (base / s).resolve()
         if not sp.is_file():
             raise ConfigError(src, f"scenarios.{i}", f"scenario file {sp} not found")
+        name = scenario_name(str(sp))
+        if name in names:
+            raise ConfigError(src, f"scenarios.{i}", f"scenario name {name!r} is used twice "
+                              "(episodes are keyed by it)")
         scenarios.append(str(sp))
+        names.append(name)
     gaps = []
     for i, g in enumerate(_as_list(data["gaps"], "gaps", src)):
-        if isinstance(g, bool) or not isinstance(g, (int, float)) or g < 0:
-            raise ConfigError(src, f"gaps.{i}", f"must be a number >= 0 m, got {g!r}")
+        if isinstance(g, bool) or not isinstance(g, (int, float)) or not math.isfinite(g) \
+                or g < 0:
+            raise ConfigError(src, f"gaps.{i}", f"must be a finite number >= 0 m, got {g!r}")
         gaps.append(float(g))
-    methods = [str(m) for m in _as_list(data["methods"], "methods", src)]
+    _unique(gaps, "gaps", src, "gap")
+    methods = []
+    for i, m in enumerate(_as_list(data["methods"], "methods", src)):
+        if not isinstance(m, str) or not m:
+            raise ConfigError(src, f"methods.{i}", f"must be a method name, got {_short(m)}")
+        methods.append(m)
+    _unique(methods, "methods", src, "method")
     if known_methods is not None:
         for i, m in enumerate(methods):
             if m not in known_methods:
@@ -189,21 +248,31 @@ def load_experiment(path: str | Path, seeds: int | None = None,
     seed = data.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError(src, "seed", f"must be an integer >= 0, got {seed!r}")
+    if "seeds" in data and "seed_list" in data:
+        raise ConfigError(src, "seed_list", "give either seeds (a count) or seed_list, not both")
     if seeds is not None:
+        if seeds > MAX_EPISODES:
+            raise ConfigError("--seeds", "", f"at most {MAX_EPISODES}, got {seeds}")
         replicates = tuple(range(seeds))
     elif "seed_list" in data:
         lst = _as_list(data["seed_list"], "seed_list", src)
-        if any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in lst):
-            raise ConfigError(src, "seed_list", "must be integers >= 0")
+        for i, r in enumerate(lst):
+            if isinstance(r, bool) or not isinstance(r, int) or r < 0:
+                raise ConfigError(src, f"seed_list.{i}", f"must be an integer >= 0, got "
+                                  f"{_short(r)}")
+        _unique(lst, "seed_list", src, "replicate")
         replicates = tuple(lst)
     else:
         n = data.get("seeds", 1)
-        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise ConfigError(src, "seeds", f"must be an integer >= 1, got {n!r}")
+        if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_EPISODES:
+            raise ConfigError(src, "seeds", f"must be an integer in [1, {MAX_EPISODES}], got "
+                              f"{_short(n)}")
         replicates = tuple(range(n))
     config = data.get("config")
     if config is not None:
-        cp = (base / str(config)).resolve()
+        if not isinstance(config, str) or not config:
+            raise ConfigError(src, "config", f"must be a file path or null, got {_short(config)}")
+        cp = (base / config).resolve()
         if not cp.is_file():
             raise ConfigError(src, "config", f"configuration file {cp} not found")
         config = str(cp)
@@ -213,8 +282,15 @@ def load_experiment(path: str | Path, seeds: int | None = None,
     for key, section in (("set", fixed), ("grid", grid), ("method_set", method_set)):
         if not isinstance(section, Mapping):
             raise ConfigError(src, key, "must be a mapping of dotted paths")
+    for key, section in (("set", fixed), ("grid", grid)):
+        _check_paths(section, key, src)
+    n_points = 1
     for k, v in grid.items():
         _as_list(v, f"grid.{k}", src)
+        _unique(v, f"grid.{k}", src)
+        n_points *= len(v)
+    if not isinstance(data.get("name", p.stem), str):
+        raise ConfigError(src, "name", f"must be a string, got {_short(data.get('name'))}")
     grid_drivers = data.get("grid_drivers", "same")
     if grid_drivers not in GRID_DRIVERS:
         raise ConfigError(src, "grid_drivers", f"must be one of {', '.join(GRID_DRIVERS)}, got "
@@ -225,6 +301,10 @@ def load_experiment(path: str | Path, seeds: int | None = None,
                               f"({', '.join(methods)})")
         if not isinstance(over, Mapping):
             raise ConfigError(src, f"method_set.{m}", "must be a mapping of dotted paths")
+        _check_paths(over, f"method_set.{m}", src)
+    total = len(scenarios) * len(gaps) * n_points * len(methods) * len(replicates)
+    if total > MAX_EPISODES:
+        raise ConfigError(src, "", f"{total} episodes; at most {MAX_EPISODES} in one experiment")
     return Experiment(
         name=str(data.get("name", p.stem)), path=src, seed=seed, replicates=replicates,
         scenarios=tuple(scenarios), gaps=tuple(gaps), methods=tuple(methods), config=config,

@@ -69,4 +69,11 @@ def write_decisions(path: str | os.PathLike, result: EpisodeResult) -> None:
     cols: list[str] = []
     for d in result.decisions:
         cols += [k for k in d if k not in cols]
-    write_rows(path, cols or ["t", "chosen", "wall_ms"], result.decisions)
+    write_rows(path, cols or ["t", "chosen"], result.decisions)
+
+
+def write_timing(path: str | os.PathLike, result: EpisodeResult) -> None:
+    """Wall time of every decision (``t``, ``wall_ms``): the one output that differs between
+    two runs of the same seed."""
+    write_rows(path, ["t", "wall_ms"], ({"t": t, "wall_ms": ms}
+                                        for t, ms in result.decision_wall_ms))

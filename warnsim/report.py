@@ -22,6 +22,9 @@ import numpy as np
 import pandas as pd
 
 BASELINES = ("ttc", "rule", "ttc_reissue", "rule_reissue")
+REQUIRED_COLUMNS = ("scenario", "method", "d_gap", "seed", "collided", "reward_traj",
+                    "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover",
+                    "first_warning_time", "min_ttc", "max_decel", "max_jerk")
 FIG7_DRIVERS = 40
 Z95 = 1.959963984540054
 
@@ -191,16 +194,19 @@ def paper_comparison(summary: pd.DataFrame) -> str:
 def _episode_steps(exp_path: Path, out: Path, scenario: str, d_gap: float, method: str,
                    replicates: range) -> list[pd.DataFrame]:
     """Steps of some episodes of the sweep: from ``out/steps`` where the sweep kept them,
-    else re-run (an episode is deterministic given its seed: the same trajectory)."""
+    else re-run (an episode is deterministic given its seed: the same trajectory). Only
+    the experiment's first grid point: a figure never mixes grid points."""
     from warnsim.experiment import load_experiment
     from warnsim.sweep import run_one
 
     exp_run = load_experiment(exp_path)
+    point = exp_run.grid_points()[0]
     wanted = set(replicates)
     frames = []
     tmp = out / "figures" / ".steps"
     for spec in exp_run.episodes():
-        if (spec.scenario, spec.d_gap, spec.method) != (scenario, d_gap, method) or \
+        if (spec.scenario, spec.d_gap, spec.method, spec.grid) != (scenario, d_gap, method,
+                                                                   point) or \
                 spec.replicate not in wanted:
             continue
         kept = out / "steps" / f"{spec.file_stem}.csv"
@@ -234,6 +240,17 @@ def figures(out: Path, summary: pd.DataFrame) -> list[Path]:
     fig_dir.mkdir(exist_ok=True)
     written = []
     exp_path = out / "experiment.yaml"
+    grid_keys = [c for c in summary.columns if "." in c]
+    at = ""  # Figs. 6 and 7 show the first grid point only
+    if grid_keys and exp_path.exists():
+        from warnsim.experiment import load_experiment
+
+        first = load_experiment(exp_path).grid_points()[0]
+        at = ", " + ", ".join(f"{k} = {v}" for k, v in first)
+        mask = np.ones(len(summary), dtype=bool)
+        for k, v in first:
+            mask &= (summary[k] == v).to_numpy()
+        summary = summary[mask]
 
     # reward against gap
     scenarios = list(dict.fromkeys(summary.scenario))
@@ -276,7 +293,8 @@ def figures(out: Path, summary: pd.DataFrame) -> list[Path]:
                             color=line.get_color(), alpha=0.12)
         ax.set_xlabel("t (s)")
         ax.set_ylabel("ego speed (m/s): mean, 10-90 % band")
-        ax.set_title(f"hard_brake, d_gap 13.5 m, {FIG7_DRIVERS} drivers per method (Fig. 7)")
+        ax.set_title(f"hard_brake, d_gap 13.5 m{at}, {FIG7_DRIVERS} drivers per method "
+                     "(Fig. 7)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         fig.tight_layout()
@@ -289,11 +307,12 @@ def figures(out: Path, summary: pd.DataFrame) -> list[Path]:
     if pick is not None and ((summary.scenario == "hard_brake") & (summary.d_gap == 13.5)).any():
         steps = _steps_for(exp_path, out, "hard_brake", 13.5, pick)
         if steps is not None:
-            written.append(_belief_figure(plt, steps, fig_dir, pick))
+            written.append(_belief_figure(plt, steps, fig_dir, pick, at))
     return written
 
 
-def _belief_figure(plt: Any, steps: pd.DataFrame, fig_dir: Path, method: str) -> Path:
+def _belief_figure(plt: Any, steps: pd.DataFrame, fig_dir: Path, method: str, at: str = ""
+                   ) -> Path:
     belief = steps.filter(like="belief_")
     kinds: dict[str, pd.Series] = {}
     for col in belief.columns:
@@ -306,7 +325,7 @@ def _belief_figure(plt: Any, steps: pd.DataFrame, fig_dir: Path, method: str) ->
     order = list(dict.fromkeys(truth))
     top.step(steps.t, [order.index(x) for x in truth], where="post", color="k")
     top.set_yticks(range(len(order)), order, fontsize=7)
-    top.set_title(f"hard_brake 13.5 m, {method}, replicate 0 (Fig. 6): ground truth")
+    top.set_title(f"hard_brake 13.5 m{at}, {method}, replicate 0 (Fig. 6): ground truth")
     for kind, series in kinds.items():
         ax.plot(steps.t, series, label=kind)
     warned = steps[steps.warning.fillna("").isin(["text", "voice", "alarm", "takeover"])]
@@ -332,9 +351,22 @@ def report(out: str | os.PathLike, with_figures: bool = True) -> dict[str, Any]:
 
     out = Path(out)
     path = out / "episodes.csv"
+    if not Path(out).is_dir():
+        raise ConfigError(str(out), "", "is not a directory: give a sweep's --out directory")
     if not path.is_file():
         raise ConfigError(str(path), "", "not found: run `warnsim sweep ... --out DIR` first")
-    episodes = pd.read_csv(path)
+    try:
+        episodes = pd.read_csv(path)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise ConfigError(str(path), "", f"is not a CSV file: {' '.join(str(exc).split())}"
+                          ) from None
+    missing = [c for c in REQUIRED_COLUMNS if c not in episodes.columns]
+    if missing:
+        raise ConfigError(str(path), "", f"is not a warnsim episodes.csv: missing columns "
+                          f"{', '.join(missing)}")
+    if episodes.empty:
+        raise ConfigError(str(path), "", "has no episodes (did every episode fail? see "
+                          "failures.csv beside it)")
     grid_keys = [c for c in episodes.columns if "." in c]
     summary = summarize(episodes, grid_keys)
     with (out / "summary.csv").open("w", newline="") as fh:

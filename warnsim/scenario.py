@@ -13,22 +13,35 @@ the moment its manoeuvre starts, assuming both keep their initial speeds until t
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 from warnsim.config import (
     ConfigError,
+    Origins,
     Where,
     _build_dataclass,
     _f,
     _is_number,
     _tname,
     apply_overrides,
+    override_error,
     read_yaml,
     to_plain,
 )
+from warnsim.network import Road, read_road
+
+MAX_SPEED = 50.0
+"""m/s: the speed limit of the shipped networks (``road.edg.xml``) and the ``maxSpeed`` of
+the speed-controlled ego and dangerous vehicles, so that their set speed is never capped.
+Every initial and desired speed of a scenario must stay below it."""
+
+MAX_STEPS = 100_000
+"""Longest episode in simulation steps (``duration / step_length``): beyond it a single
+episode would run for minutes."""
 
 
 @dataclass(frozen=True)
@@ -52,7 +65,7 @@ class VehicleType:
 
 @dataclass(frozen=True)
 class EgoSpec:
-    speed: float = _f(11.0, "initial speed, m/s (paper)", lo=0.0)
+    speed: float = _f(11.0, "initial speed, m/s (paper)", lo=0.0, hi=MAX_SPEED)
     lane: int = _f(0, "initial lane (0 = right)", lo=0)
     position: float = _f(150.0, "front bumper x at t = 0, m", lo=0.0)
     vtype: str = _f("ego", "vehicle type id")
@@ -82,7 +95,7 @@ class Manoeuvre:
             raise where.error(f"must be a mapping with 'type' in {sorted(cls.KEYS)}, got "
                               f"{_tname(value)}")
         kind = value.get("type")
-        if kind not in cls.KEYS:
+        if not isinstance(kind, str) or kind not in cls.KEYS:
             raise where.child("type").error(f"must be one of {sorted(cls.KEYS)}, got {kind!r}")
         allowed = ("type", "start", *cls.KEYS[kind])
         for key in value:
@@ -94,9 +107,12 @@ class Manoeuvre:
             if key not in value:
                 raise where.child(key).error(f"required for type {kind!r}")
             v = value[key]
-            if not _is_number(v) or v < 0:
-                raise where.child(key).error(f"must be a number >= 0, got {v!r}")
+            if not _is_number(v) or not math.isfinite(v) or v < 0:
+                raise where.child(key).error(f"must be a finite number >= 0, got {v!r}")
             values[key] = float(v)
+        if kind == "brake" and values["target_speed"] > MAX_SPEED:
+            raise where.child("target_speed").error(f"must be <= {MAX_SPEED:g} m/s (the road's "
+                                                    f"speed limit), got {values['target_speed']}")
         if kind == "brake" and values["decel"] <= 0:
             raise where.child("decel").error("must be > 0 m/s^2")
         if kind == "cut_in" and values["duration"] <= 0:
@@ -110,7 +126,7 @@ class Manoeuvre:
 
 @dataclass(frozen=True)
 class DangerousSpec:
-    speed: float = _f(12.0, "initial speed, m/s", lo=0.0)
+    speed: float = _f(12.0, "initial speed, m/s", lo=0.0, hi=MAX_SPEED)
     lane: int = _f(0, "initial lane", lo=0)
     d_gap: float = _f(13.5, "bumper gap to the ego when the manoeuvre starts, m", lo=0.0)
     vtype: str = _f("car", "vehicle type id")
@@ -123,9 +139,9 @@ class BackgroundSpec:
     id: str = _f("bg", "vehicle id (unique)")
     lane: int = _f(0, "lane", lo=0)
     offset: float = _f(-20.0, "front bumper x relative to the ego's at t = 0, m")
-    speed: float = _f(11.0, "initial speed, m/s", lo=0.0)
+    speed: float = _f(11.0, "initial speed, m/s", lo=0.0, hi=MAX_SPEED)
     desired_speed: float | None = _f(None, "IDM v0, m/s; null means its initial speed", lo=0.0,
-                                     lo_open=True)
+                                     lo_open=True, hi=MAX_SPEED)
     vtype: str = _f("car", "vehicle type id")
 
 
@@ -188,7 +204,8 @@ class Scenario:
     ego: EgoSpec = _f(EgoSpec(), "the ego vehicle")
     dangerous: DangerousSpec = _f(DangerousSpec(), "the active dangerous vehicle")
     background: Background = _f(Background(), "background vehicles")
-    base_dir: str = field(default="", compare=False, metadata={"doc": "internal"})
+    base_dir: str = field(default="", compare=False, metadata={"doc": "internal",
+                                                               "internal": True})
 
     def __post_init__(self) -> None:
         types = dict(self.vehicle_types.types)
@@ -202,6 +219,16 @@ class Scenario:
         n = self.duration / self.step_length
         if abs(n - round(n)) > 1e-9:
             raise ConfigError("scenario", "duration", "must be a whole number of step_length")
+        if round(n) > MAX_STEPS:
+            raise ConfigError("scenario", "duration", f"{self.duration} s of {self.step_length} "
+                              f"s steps is {round(n)} steps; at most {MAX_STEPS} are allowed")
+        m = self.dangerous.manoeuvre
+        if m.start >= self.duration:
+            raise ConfigError("scenario", "dangerous.manoeuvre.start", f"must be before the end "
+                              f"of the episode ({self.duration} s), got {m.start}")
+        if m.type == "cut_in" and self.dangerous.lane == self.ego.lane:
+            raise ConfigError("scenario", "dangerous.lane", f"a cut_in starts in another lane "
+                              f"than the ego's (ego.lane = {self.ego.lane})")
 
     @property
     def sumocfg_path(self) -> Path:
@@ -211,34 +238,126 @@ class Scenario:
     def n_steps(self) -> int:
         return round(self.duration / self.step_length)
 
-    def with_gap(self, d_gap: float) -> Scenario:
-        if d_gap < 0:
-            raise ConfigError("--gap", "dangerous.d_gap", f"must be >= 0 m, got {d_gap!r}")
-        return dataclasses.replace(self, dangerous=dataclasses.replace(self.dangerous,
-                                                                       d_gap=float(d_gap)))
+    def with_gap(self, d_gap: float, source: str = "--gap") -> Scenario:
+        """The scenario with another ``d_gap``, checked (``source`` names where it came from)."""
+        if not isinstance(d_gap, (int, float)) or isinstance(d_gap, bool) \
+                or not math.isfinite(d_gap) or d_gap < 0:
+            raise ConfigError(source, "dangerous.d_gap",
+                              f"must be a finite number >= 0 m, got {d_gap!r}")
+        sc = dataclasses.replace(self, dangerous=dataclasses.replace(self.dangerous,
+                                                                     d_gap=float(d_gap)))
+        if sc.base_dir:
+            check_geometry(sc, read_road(sc.sumocfg_path, source), source, gap_source=source)
+        return sc
 
     def to_yaml(self) -> Any:
         return {f.name: to_plain(getattr(self, f.name)) for f in dataclasses.fields(self)
                 if f.name != "base_dir"}
 
 
-def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Scenario:
-    """Load and check a scenario YAML; its SUMO configuration must exist beside it."""
+class Placement(NamedTuple):
+    """Where a vehicle of a scenario is at t = 0, and the scenario key that puts it there."""
+
+    vid: str
+    vtype_id: str
+    vtype: VehicleType
+    lane: int
+    front: float  # m along the road
+    speed: float  # m/s
+    max_speed: float  # m/s, its SUMO vType's maxSpeed (the IDM v0 of a SUMO-driven vehicle)
+    key: str  # e.g. "background.2", for error messages
+
+
+def placements(sc: Scenario) -> list[Placement]:
+    """Every vehicle at t = 0: the ego, the dangerous vehicle, then the background.
+
+    The dangerous vehicle is placed so that ``d_gap`` holds when its manoeuvre starts, both
+    vehicles at their initial speeds until then. The speed-controlled ego and dangerous
+    vehicle get ``maxSpeed`` :data:`MAX_SPEED`, so that SUMO never caps their set speed.
+    """
+    ego_t = sc.vehicle_types[sc.ego.vtype]
+    d = sc.dangerous
+    d_t = sc.vehicle_types[d.vtype]
+    d_front = (sc.ego.position + d.d_gap + d_t.length
+               - (d.speed - sc.ego.speed) * d.manoeuvre.start)
+    out = [Placement("ego", sc.ego.vtype, ego_t, sc.ego.lane, sc.ego.position, sc.ego.speed,
+                     MAX_SPEED, "ego"),
+           Placement("dangerous", d.vtype, d_t, d.lane, d_front, d.speed, MAX_SPEED,
+                     "dangerous")]
+    for i, b in enumerate(sc.background.vehicles):
+        out.append(Placement(b.id, b.vtype, sc.vehicle_types[b.vtype], b.lane,
+                             sc.ego.position + b.offset, b.speed, b.desired_speed or b.speed,
+                             f"background.{i}"))
+    return out
+
+
+def _position_key(p: Placement) -> str:
+    return {"ego": "ego.position", "dangerous": "dangerous.d_gap"}.get(p.key, f"{p.key}.offset")
+
+
+def check_geometry(sc: Scenario, road: Road, source: str, gap_source: str | None = None
+                   ) -> None:
+    """Every vehicle on an existing lane, on the road at t = 0 and, at its initial speed,
+    for the whole episode; no two vehicles overlap at t = 0; the scenario's ``lane_width``
+    is the network's. A violation is a :class:`ConfigError` naming ``source`` and the key
+    (``gap_source`` instead of ``source`` for the dangerous vehicle's position)."""
+    def fail(p: Placement | None, key: str, message: str) -> ConfigError:
+        src = gap_source if p is not None and p.key == "dangerous" and gap_source else source
+        return ConfigError(src, key, message)
+
+    where = f"edge {road.edge!r} of {road.net_file}"
+    ps = placements(sc)
+    for p in ps:
+        if p.lane >= road.lanes:
+            raise fail(None, f"{p.key}.lane", f"lane {p.lane} does not exist: {where} has "
+                       f"{road.lanes} lane(s), 0 to {road.lanes - 1}")
+        rear = p.front - p.vtype.length
+        key = _position_key(p)
+        if rear < 0.0:
+            raise fail(p, key, f"vehicle {p.vid!r} would start with its rear at x = {rear:.2f} "
+                       "m, before the road begins (move the ego forward: ego.position)")
+        end = p.front + p.speed * sc.duration
+        if end > road.length:
+            when = "at t = 0" if p.front > road.length else (
+                f"at t = {(road.length - p.front) / p.speed:.2f} s at its initial speed")
+            raise fail(p, key, f"vehicle {p.vid!r} (front at x = {p.front:.2f} m) would run "
+                       f"beyond the end of {where} ({road.length:g} m) {when}; the episode "
+                       f"lasts {sc.duration:g} s")
+    for i, p in enumerate(ps):
+        for q in ps[:i]:
+            if p.lane == q.lane and p.front - p.vtype.length < q.front \
+                    and q.front - q.vtype.length < p.front:
+                raise fail(p, _position_key(p), f"vehicle {p.vid!r} overlaps {q.vid!r} at t = "
+                           f"0 on lane {p.lane} (x {p.front - p.vtype.length:.2f} to "
+                           f"{p.front:.2f} m against {q.front - q.vtype.length:.2f} to "
+                           f"{q.front:.2f} m)")
+    width = road.lane_widths[sc.ego.lane]
+    if abs(width - sc.lane_width) > 1e-6:
+        raise ConfigError(source, "lane_width", f"is {sc.lane_width:g} m, but the ego's lane "
+                          f"{sc.ego.lane} of {where} is {width:g} m wide")
+
+
+def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None,
+                  origins: Origins | None = None) -> Scenario:
+    """Load and check a scenario YAML: schema, its SUMO files and its geometry (see
+    :func:`check_geometry`). An error in an overridden key names the override (``origins``,
+    keys without the ``scenario.`` prefix, else ``--set scenario.KEY=VALUE``)."""
     p = Path(path)
     data = read_yaml(p)
     if not isinstance(data, Mapping):
         raise ConfigError(str(p), "", f"top level must be a mapping, got {_tname(data)}")
-    if "base_dir" in data:
-        raise ConfigError(str(p), "base_dir", "unknown key (set from the file's location)")
     for key in ("name", "sumocfg", "ego", "dangerous"):
         if key not in data:
             raise ConfigError(str(p), key, "required field is missing")
-    merged = apply_overrides(data, overrides or {})
+    overrides = dict(overrides or {})
     try:
+        merged = apply_overrides(data, overrides, source=str(p))
         sc = _build_dataclass(Scenario, merged, Where(str(p), ""))
+        sc = dataclasses.replace(sc, base_dir=str(p.parent))
+        check_geometry(sc, read_road(sc.sumocfg_path, str(p)), str(p))
     except ConfigError as exc:
-        raise ConfigError(str(p), exc.path, exc.reason) from None
-    sc = dataclasses.replace(sc, base_dir=str(p.parent))
-    if not sc.sumocfg_path.is_file():
-        raise ConfigError(str(p), "sumocfg", f"SUMO configuration {sc.sumocfg_path} not found")
+        named = override_error(exc, overrides, origins, default_prefix="scenario.")
+        if named is exc and exc.source == "scenario":  # from a __post_init__
+            named = ConfigError(str(p), exc.path, exc.reason)
+        raise named from None
     return sc

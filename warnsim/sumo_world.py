@@ -32,7 +32,7 @@ from xml.sax.saxutils import quoteattr
 import libsumo
 import numpy as np
 
-from warnsim.scenario import Scenario, VehicleType
+from warnsim.scenario import Placement, Scenario, VehicleType, placements
 from warnsim.scene import DANGEROUS, EGO, Scene
 
 _VARS = (libsumo.constants.VAR_POSITION, libsumo.constants.VAR_SPEED,
@@ -57,25 +57,6 @@ def _vehicle_xml(vid: str, vtype: str, lane: int, pos: float, speed: float) -> s
     return (f'    <vehicle id={quoteattr(vid)} type={quoteattr(vtype)} route="road" depart="0" '
             f'departLane="{lane}" departPos="{pos!r}" departSpeed="{speed!r}" '
             f'insertionChecks="none"/>\n')
-
-
-def initial_positions(sc: Scenario) -> dict[str, tuple[str, VehicleType, int, float, float,
-                                                        float]]:
-    """id -> (vtype id, type, lane, front x at t = 0, speed, desired speed)."""
-    ego_t = sc.vehicle_types[sc.ego.vtype]
-    d = sc.dangerous
-    d_t = sc.vehicle_types[d.vtype]
-    # d_gap holds when the manoeuvre starts, both vehicles at their initial speeds until then
-    d_front = (sc.ego.position + d.d_gap + d_t.length
-               - (d.speed - sc.ego.speed) * d.manoeuvre.start)
-    out = {
-        EGO: (sc.ego.vtype, ego_t, sc.ego.lane, sc.ego.position, sc.ego.speed, 50.0),
-        DANGEROUS: (d.vtype, d_t, d.lane, d_front, d.speed, 50.0),
-    }
-    for b in sc.background.vehicles:
-        out[b.id] = (b.vtype, sc.vehicle_types[b.vtype], b.lane, sc.ego.position + b.offset,
-                     b.speed, b.desired_speed or b.speed)
-    return out
 
 
 class SumoWorld:
@@ -106,16 +87,14 @@ class SumoWorld:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _write_vehicles(self, init: dict[str, tuple] | None = None) -> Path:
-        init = initial_positions(self.sc) if init is None else init
+    def _write_vehicles(self, init: list[Placement] | None = None) -> Path:
+        """The per-episode route file (the scenario's geometry was checked when it loaded)."""
+        init = placements(self.sc) if init is None else init
         lines = ['<?xml version="1.0" encoding="UTF-8"?>\n<routes>\n']
-        for vid, (_, t, _, _, _, vmax) in init.items():
-            lines.append(_vtype_xml(f"__{vid}", t, vmax))
-        for vid, (_, _, lane, pos, speed, _) in init.items():
-            if pos < 0.0:
-                raise SumoError(f"{self.sc.name}: vehicle {vid!r} would start at x = {pos:.2f} m, "
-                                "before the road begins; move the ego forward (ego.position)")
-            lines.append(_vehicle_xml(vid, f"__{vid}", lane, pos, speed))
+        for p in init:
+            lines.append(_vtype_xml(f"__{p.vid}", p.vtype, p.max_speed))
+        for p in init:
+            lines.append(_vehicle_xml(p.vid, f"__{p.vid}", p.lane, p.front, p.speed))
         lines.append("</routes>\n")
         path = self.workdir / "vehicles.rou.xml"
         path.write_text("".join(lines))
@@ -153,7 +132,7 @@ class SumoWorld:
         global _open_world
         if _open_world is not None and _open_world is not self:
             raise SumoError("one SUMO simulation per process: close the other SumoWorld first")
-        init = initial_positions(self.sc)
+        init = placements(self.sc)
         vehicles = self._write_vehicles(init)
         try:
             libsumo.start(self.args(vehicles))
@@ -163,7 +142,7 @@ class SumoWorld:
         self.started = True
         libsumo.simulationStep()  # inserts every vehicle at its departPos: the scene at t = 0
         ids = libsumo.vehicle.getIDList()
-        expected = set(init)
+        expected = {p.vid for p in init}
         if set(ids) != expected:
             raise SumoError(f"{self.sc.name}: SUMO inserted {sorted(ids)}, expected "
                             f"{sorted(expected)}")
@@ -176,8 +155,8 @@ class SumoWorld:
         self._lane_y = [libsumo.lane.getShape(f"{edge}_{i}")[0][1]
                         for i in range(libsumo.edge.getLaneNumber(edge))]
         self._lane_ys = tuple(self._lane_y)
-        self._ids = tuple(v for v in init if v != EGO)
-        types = {vid: t for vid, (_, t, *_rest) in init.items()}
+        self._ids = tuple(p.vid for p in init if p.vid != EGO)
+        types = {p.vid: p.vtype for p in init}
         self._len = np.array([types[v].length for v in self._ids])
         self._wid = np.array([types[v].width for v in self._ids])
         self._ego_len = types[EGO].length
@@ -205,6 +184,11 @@ class SumoWorld:
     def scene(self) -> Scene:
         """Read every vehicle in one pass (subscriptions) into a :class:`Scene`."""
         res = libsumo.vehicle.getAllSubscriptionResults()
+        if len(res) != len(self._ids) + 1:
+            gone = sorted({EGO, *self._ids} - set(res))
+            raise SumoError(f"{self.sc.name}: vehicle(s) {', '.join(gone)} left the network at "
+                            f"t = {self.t:.2f} s (the road ended: shorten the scenario's "
+                            "duration or start the vehicles further back)")
         pos, spd, acc, lane, lat = _VARS
         ego = res[EGO]
         n = len(self._ids)
@@ -247,4 +231,4 @@ class SumoWorld:
 
 
 
-__all__ = ["DANGEROUS", "EGO", "SumoError", "SumoWorld", "initial_positions"]
+__all__ = ["DANGEROUS", "EGO", "SumoError", "SumoWorld"]

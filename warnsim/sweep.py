@@ -14,6 +14,7 @@ with its message; the sweep goes on, and the exit status says that something fai
 
 from __future__ import annotations
 
+import collections
 import csv
 import hashlib
 import io
@@ -25,6 +26,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -95,13 +97,21 @@ def run_chunk(exp: Experiment, specs: Sequence[EpisodeSpec], steps_dir: str | No
         try:
             row = run_one(exp, spec, steps_dir)
         except Exception as exc:
-            message = " ".join(f"{type(exc).__name__}: {exc}".split())
-            cells = [fmt(v) for v in (spec.scenario, spec.d_gap, spec.method, spec.replicate,
-                                      spec.seed, message)]
-            failed.append((spec.key, [*(fmt(v) for _, v in spec.grid), *cells]))
+            failed.append(failure(spec, f"{type(exc).__name__}: {exc}"))
             continue
         done.append((spec.key, [fmt(row.get(c, "")) for c in columns]))
     return done, failed
+
+
+def failure(spec: EpisodeSpec, message: str) -> tuple[str, list[str]]:
+    """A ``failures.csv`` row (episode key, formatted cells); the message on one line."""
+    cells = [fmt(v) for v in (spec.scenario, spec.d_gap, spec.method, spec.replicate,
+                              spec.seed, " ".join(message.split()))]
+    return spec.key, [*(fmt(v) for _, v in spec.grid), *cells]
+
+
+WORKER_DIED = ("the worker process died twice while running this episode alone (killed by a "
+               "signal, e.g. SIGKILL from the out-of-memory killer, or a crash inside SUMO)")
 
 
 def _init_worker() -> None:
@@ -190,35 +200,134 @@ def _default_workers() -> int:
         return os.cpu_count() or 1
 
 
+def check_experiment(exp: Experiment) -> None:
+    """Load every scenario, configuration and method of the experiment (each grid point,
+    each gap) and run each method's own checks, so that a bad combination is one
+    :class:`ConfigError` naming the experiment file and key at load time, before any
+    episode runs."""
+    from warnsim.episode import decision_steps, resolve_config
+    from warnsim.methods import make_method
+    from warnsim.scenario import load_scenario
+
+    scenarios: dict[str, Any] = {}
+    configs: dict[str, Any] = {}
+    for sc_path in exp.scenarios:
+        for grid in exp.grid_points():
+            for method in exp.methods:
+                cfg_over, sc_over = split_overrides(exp.overrides(method, grid))
+                cfg_origins, sc_origins = exp.origins(method, grid)
+                key = f"{sc_path}|{yaml.safe_dump(sc_over, sort_keys=True)}"
+                if key not in scenarios:
+                    base = load_scenario(sc_path, sc_over, sc_origins)
+                    scenarios[key] = [base.with_gap(g, source=f"{exp.path}: gaps.{i}")
+                                      for i, g in enumerate(exp.gaps)]
+                ckey = yaml.safe_dump(cfg_over, sort_keys=True)
+                if ckey not in configs:
+                    configs[ckey] = load_config(exp.config, cfg_over, cfg_origins)
+                for sc in scenarios[key]:
+                    cfg = resolve_config(configs[ckey], sc)
+                    try:
+                        decision_steps(cfg, sc)
+                        make_method(method).check(cfg, sc)
+                    except ConfigError as exc:
+                        if exc.source not in ("config", "--schedule"):
+                            raise
+                        at = ", ".join(f"{k}={v!r}" for k, v in grid)
+                        raise ConfigError(f"{exp.path} (method {method}, scenario {sc.name}"
+                                          + (f", {at}" if at else "") + ")", exc.path,
+                                          exc.reason) from None
+
+
+def _source_digest() -> str:
+    """The installed warnsim's own code and data, hashed (part of a sweep's fingerprint)."""
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in sorted([*root.rglob("*.py"), *root.rglob("*.yaml")]):
+        if "__pycache__" not in f.parts:
+            h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def fingerprint(exp: Experiment, out: Path) -> dict[str, str]:
+    """Everything that changes an episode, as ``component -> sha256``: the resolved
+    experiment; per scenario its resolved YAML and the bytes of its SUMO files; per method
+    its resolved configuration (transition table included); warnsim's version and code."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    from warnsim.network import read_road
+    from warnsim.scenario import load_scenario
+
+    def sha(*chunks: bytes) -> str:
+        h = hashlib.sha256()
+        for c in chunks:
+            h.update(c + b"\0")
+        return h.hexdigest()
+
+    out_fp = {"experiment": sha(dump_yaml(exp.to_yaml(relative_to=out)).encode())}
+    for path in exp.scenarios:
+        sc = load_scenario(path)
+        files = [sc.sumocfg_path, *map(Path, read_road(sc.sumocfg_path, path).files)]
+        out_fp[f"scenario {sc.name} ({path}, with its SUMO files)"] = sha(
+            dump_yaml(sc).encode(), *(f.read_bytes() for f in files))
+    for method in exp.methods:
+        over = dict(exp.fixed)
+        over.update(dict(dict(exp.method_set).get(method, ())))
+        cfg_over, _ = split_overrides(over)
+        out_fp[f"configuration of {method}"] = sha(dump_yaml(load_config(exp.config,
+                                                                         cfg_over)).encode())
+    try:
+        ver = version("warnsim")
+    except PackageNotFoundError:  # pragma: no cover - run from a source tree
+        ver = "unknown"
+    out_fp["warnsim (version and code)"] = sha(ver.encode(), _source_digest().encode())
+    return out_fp
+
+
+FINGERPRINT = "fingerprint.yaml"
+
+
 def sweep(exp: Experiment, out: str | os.PathLike, *, workers: int | None = None,
           executor: str = "process", scheduler: str | None = None, resume: bool = False,
-          steps: bool = False, progress: TextIO | None = None) -> dict[str, Any]:
+          steps: bool = False, progress: TextIO | None = None,
+          connect_timeout: float = 10.0) -> dict[str, Any]:
     """Run (or resume) a sweep into ``out``; returns counts. See the module doc."""
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(str(out), "", "exists and is not a directory (--out)")
+    if executor not in ("process", "dask"):
+        raise ConfigError("--executor", "", f"must be process or dask, got {executor!r}")
+    check_experiment(exp)
     parts = out / PARTS
-    if parts.exists() and any(parts.glob("*.done.csv")) and not resume:
+    has_parts = parts.exists() and any(parts.glob("*.done.csv"))
+    if has_parts and not resume:
         raise ConfigError(str(out), "", "holds results of a sweep already: pass --resume to "
                           "complete it, or choose another --out")
-    parts.mkdir(parents=True, exist_ok=True)
     resolved = dump_yaml(exp.to_yaml(relative_to=out))
-    fingerprint = hashlib.sha256(resolved.encode()).hexdigest()
-    fp_file = parts / "experiment.sha256"
-    if fp_file.exists() and fp_file.read_text().strip() != fingerprint:
-        raise ConfigError(str(out), "", "holds parts of a different experiment (its file, "
-                          "seeds or settings changed): choose another --out, or delete "
-                          f"{parts} to start again")
-    _write_atomic(fp_file, fingerprint + "\n")
+    fp = fingerprint(exp, out)
+    fp_file = parts / FINGERPRINT
+    if has_parts or fp_file.exists():
+        old = _read_fingerprint(fp_file)
+        changed = [k for k in sorted({*fp, *old}) if fp.get(k) != old.get(k)]
+        if changed:
+            raise ConfigError(str(out), "", "holds parts of a different experiment; changed "
+                              f"since they were written: {'; '.join(changed)}. Choose another "
+                              f"--out, or delete {parts} to start again")
+    specs = exp.episodes()
+    done_keys = set(_read_parts(parts, ".done.csv")) if parts.is_dir() else set()
+    todo = [s for s in specs if s.key not in done_keys]
+    workers = workers or _default_workers()
+    client = cluster = None
+    if executor == "dask" and todo:  # connect before anything is written
+        client, cluster = _dask_client(scheduler, workers, connect_timeout)
+    parts.mkdir(parents=True, exist_ok=True)
+    _write_atomic(fp_file, yaml.safe_dump(fp, sort_keys=True))
     steps_dir = str(out / "steps") if steps else None
     if steps_dir:
         Path(steps_dir).mkdir(exist_ok=True)
     _write_atomic(out / "experiment.yaml", resolved)
     _write_method_configs(exp, out)
-    specs = exp.episodes()
     for f in parts.glob("*.failures.csv"):  # failed episodes are tried again
         f.unlink()
-    done_keys = set(_read_parts(parts, ".done.csv"))
-    todo = [s for s in specs if s.key not in done_keys]
-    workers = workers or _default_workers()
     stream = progress if progress is not None else sys.stderr
     bar = Progress(len(specs), len(specs) - len(todo), stream)
     columns = episode_columns(exp)
@@ -244,20 +353,33 @@ def sweep(exp: Experiment, out: str | os.PathLike, *, workers: int | None = None
     try:
         if todo:
             chunks = _chunks(todo, workers)
-            if executor == "dask":
-                _run_dask(exp, chunks, steps_dir, workers, scheduler, store)
-            elif executor == "process":
-                _run_pool(exp, chunks, steps_dir, workers, store)
+            if client is not None:
+                _run_dask(exp, chunks, steps_dir, client, store)
             else:
-                raise ConfigError("--executor", "", f"must be process or dask, got {executor!r}")
+                _run_pool(exp, chunks, steps_dir, workers, store)
     except (KeyboardInterrupt, SweepInterruptedError):
         interrupted = True
     finally:
         signal.signal(signal.SIGTERM, previous)
+        if client is not None:
+            client.close()
+            if cluster is not None:
+                cluster.close()
         n_rows, n_failed = merge(exp, out)
         bar.update(state["done"], n_failed, final=True)
     return {"episodes": len(specs), "written": n_rows, "failed": n_failed,
             "interrupted": interrupted}
+
+
+def _read_fingerprint(path: Path) -> dict[str, str]:
+    """A stored fingerprint; parts without a readable one came from an older warnsim."""
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError):
+        data = None
+    if not isinstance(data, dict):
+        return {"warnsim (version and code)": "an older warnsim without a fingerprint"}
+    return {str(k): str(v) for k, v in data.items()}
 
 
 def _raise_interrupt(signum: int, frame: Any) -> None:
@@ -266,46 +388,120 @@ def _raise_interrupt(signum: int, frame: Any) -> None:
 
 def _run_pool(exp: Experiment, chunks: list, steps_dir: str | None, workers: int,
               store: Callable[[tuple[list, list]], None]) -> None:
+    """Run the chunks on a process pool that survives the death of a worker.
+
+    At most ``workers + 1`` chunks are in flight. When a worker dies (SIGKILL, a segfault
+    in SUMO), the pool breaks and every chunk in flight is lost; those episodes are then
+    run one at a time in a single-worker pool, where a death is the running episode's own:
+    an episode that kills its worker twice there becomes a row of ``failures.csv``. Then a
+    fresh pool takes the remaining chunks.
+    """
     if workers == 1:  # in this process: no pickling, and one SUMO at a time anyway
         for chunk in chunks:
             store(run_chunk(exp, chunk, steps_dir))
         return
+    queue = collections.deque(chunks)
+    while queue:
+        lost = _pool_pass(exp, queue, steps_dir, workers, store)
+        if lost:
+            _run_isolated(exp, [s for chunk in lost for s in chunk], steps_dir, store)
+
+
+def _new_pool(workers: int) -> ProcessPoolExecutor:
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-    ctx = multiprocessing.get_context(method)
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker)
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(
+        method), initializer=_init_worker)
+
+
+def _pool_pass(exp: Experiment, queue: collections.deque, steps_dir: str | None, workers: int,
+               store: Callable[[tuple[list, list]], None]) -> list[list[EpisodeSpec]]:
+    """Feed ``queue`` to one pool until it is empty or the pool breaks; returns the chunks
+    that were in flight when it broke (none if it did not)."""
+    pool = _new_pool(workers)
+    pending: dict[Any, list[EpisodeSpec]] = {}
     try:
-        pending = {pool.submit(run_chunk, exp, chunk, steps_dir) for chunk in chunks}
-        while pending:
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+        while queue or pending:
+            while queue and len(pending) <= workers:
+                chunk = queue.popleft()
+                pending[pool.submit(run_chunk, exp, chunk, steps_dir)] = chunk
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
-                store(fut.result())
+                chunk = pending.pop(fut)
+                try:
+                    result = fut.result()
+                except BrokenProcessPool:
+                    pending[fut] = chunk  # lost with the others in flight
+                    return list(pending.values())
+                store(result)
+        return []
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _run_dask(exp: Experiment, chunks: list, steps_dir: str | None, workers: int,
-              scheduler: str | None, store: Callable[[tuple[list, list]], None]) -> None:
+def _run_isolated(exp: Experiment, specs: list[EpisodeSpec], steps_dir: str | None,
+                  store: Callable[[tuple[list, list]], None]) -> None:
+    """Each episode alone in a one-worker pool, up to twice if the worker dies."""
+    pool = _new_pool(1)
     try:
-        from dask.distributed import Client, LocalCluster, as_completed
+        for spec in specs:
+            for attempt in (1, 2):
+                try:
+                    store(pool.submit(run_chunk, exp, [spec], steps_dir).result())
+                    break
+                except BrokenProcessPool:
+                    pool.shutdown(wait=True)
+                    pool = _new_pool(1)
+                    if attempt == 2:
+                        store(([], [failure(spec, WORKER_DIED)]))
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _dask_client(scheduler: str | None, workers: int, connect_timeout: float
+                 ) -> tuple[Any, Any]:
+    """``(client, cluster or None)``: connected to ``scheduler``, or to a new LocalCluster."""
+    try:
+        from dask.distributed import Client, LocalCluster
     except ImportError:
         raise ConfigError("--executor", "dask", "needs Dask: pip install 'warnsim[dask]'"
                           ) from None
-    cluster = None
     if scheduler:
-        client = Client(scheduler)
-    else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-        client = Client(cluster)
-    try:
-        futures = [client.submit(run_chunk, exp, chunk, steps_dir, pure=False)
-                   for chunk in chunks]
-        for fut in as_completed(futures):
-            store(fut.result())
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        try:
+            return Client(scheduler, timeout=connect_timeout), None
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ConfigError("--scheduler", scheduler, f"no Dask scheduler answered within "
+                              f"{connect_timeout:g} s ({type(exc).__name__}: "
+                              f"{' '.join(str(exc).split())[:200]})") from None
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def _run_dask(exp: Experiment, chunks: list, steps_dir: str | None, client: Any,
+              store: Callable[[tuple[list, list]], None]) -> None:
+    """The chunks through Dask. A chunk whose task fails as a whole (Dask gives up on a task
+    whose workers keep dying: ``KilledWorker``) is split into single episodes; a single
+    episode that fails so becomes a row of ``failures.csv``."""
+    from dask.distributed import as_completed
+
+    todo = {client.submit(run_chunk, exp, chunk, steps_dir, pure=False): chunk
+            for chunk in chunks}
+    queue = as_completed(list(todo))
+    for fut in queue:
+        chunk = todo.pop(fut)
+        try:
+            result = fut.result()
+        except Exception as exc:
+            if len(chunk) == 1:
+                store(([], [failure(chunk[0], f"the Dask task failed: "
+                                              f"{type(exc).__name__}: {exc}")]))
+                continue
+            for spec in chunk:
+                single = client.submit(run_chunk, exp, [spec], steps_dir, pure=False)
+                todo[single] = [spec]
+                queue.add(single)
+            continue
+        store(result)
 
 
 def merge(exp: Experiment, out: Path) -> tuple[int, int]:
@@ -339,12 +535,12 @@ def _write_method_configs(exp: Experiment, out: Path) -> None:
 
 
 def run_cli(path: str, out: str, workers: int | None, executor: str, scheduler: str | None,
-            seeds: int | None, resume: bool, steps: bool) -> int:
+            seeds: int | None, resume: bool, steps: bool, connect_timeout: float = 10.0) -> int:
     from warnsim.methods import METHODS
 
     exp = load_experiment(path, seeds, METHODS)
     res = sweep(exp, out, workers=workers, executor=executor, scheduler=scheduler,
-                resume=resume, steps=steps)
+                resume=resume, steps=steps, connect_timeout=connect_timeout)
     print(f"sweep {exp.name}: {res['written']} of {res['episodes']} episodes in "
           f"{Path(out) / 'episodes.csv'}, {res['failed']} failed"
           + (" (interrupted: run again with --resume)" if res["interrupted"] else ""))

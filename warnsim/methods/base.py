@@ -19,8 +19,9 @@ from warnsim.warning import WarningLevel
 class Observation:
     """What a warning method sees at a decision instant.
 
-    ``true_mode`` is the ground-truth driver's mode: only methods with ``oracle = True``
-    (upper bounds such as ``mdp_true``) may read it.
+    ``true_mode`` is the ground-truth driver's mode for methods that declare
+    ``oracle = True`` (upper bounds such as ``mdp_true``) and ``None`` for every other method:
+    the episode loop never hands it to them.
     """
 
     t: float
@@ -29,7 +30,7 @@ class Observation:
     gap: float
     v_lead: float
     ttc: float
-    true_mode: Mode
+    true_mode: Mode | None
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,12 @@ class WarningMethod(ABC):
 
     name: ClassVar[str]
     oracle: ClassVar[bool] = False
+
+    def check(self, cfg: Config, scenario: Scenario) -> None:  # noqa: B027 - optional hook
+        """Raise :class:`~warnsim.config.ConfigError` if this method cannot run with ``cfg``
+        (resolved) on ``scenario``. Called before SUMO starts, and for every method, grid
+        point and scenario when a sweep loads its experiment, so that a bad combination is
+        an error at load time rather than a failure in every episode."""
 
     def reset(self, ctx: EpisodeContext) -> None:  # noqa: B027 - optional hook
         """Called once before an episode's first decision."""

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from warnsim.config import Config
+from warnsim.config import MAX_DELAY_LAG, Config, ConfigError
 from warnsim.driver import DriverModel, seconds_to_steps
 from warnsim.estimator import BeliefFilter
 from warnsim.methods.base import EpisodeContext, Observation, WarningMethod
@@ -16,6 +16,7 @@ from warnsim.modes import BLIND, Kind, Mode, ModeSpace
 from warnsim.planner.delay import DelayAwareSearch
 from warnsim.planner.prediction import Predictor, make_predictor
 from warnsim.planner.search import TreeSearch
+from warnsim.scenario import Scenario
 from warnsim.transition import TransitionModel
 from warnsim.warning import WARNINGS, WarningLevel
 
@@ -94,6 +95,8 @@ class TrueStateMDP(PlannerMethod):
     oracle = True
 
     def roots(self, obs: Observation, belief: BeliefFilter) -> tuple[list[int], np.ndarray]:
+        if obs.true_mode is None:
+            raise RuntimeError("mdp_true was not handed the true mode")
         return [self.space.index[self._nominal(obs.true_mode)]], np.ones(1)
 
     def _nominal(self, m: Mode) -> Mode:
@@ -129,6 +132,18 @@ class DelayAwarePOMDP(ApproximatePOMDP):
 
     name = "pomdp_delay"
 
+    def check(self, cfg: Config, scenario: Scenario) -> None:
+        """The dynamic program's size: ``floor(T_D / planner.dt)`` at most
+        :data:`~warnsim.config.MAX_DELAY_LAG` (nominal ``T_D``)."""
+        dt = scenario.step_length
+        every = round(cfg.planner.dt / dt)
+        lag = seconds_to_steps(cfg.driver.T_D.nominal, dt) // max(every, 1)
+        if lag > MAX_DELAY_LAG:
+            raise ConfigError("config", "driver.T_D", f"pomdp_delay needs floor(T_D / "
+                              f"planner.dt) <= {MAX_DELAY_LAG} (its dynamic program has 5^that "
+                              f"states); T_D = {cfg.driver.T_D.nominal:g} s and dt = "
+                              f"{cfg.planner.dt:g} s give {lag}")
+
     def reset(self, ctx: EpisodeContext) -> None:
         super().reset(ctx)
         self.delay = delay_search(self.search)
@@ -142,15 +157,22 @@ class DelayAwarePOMDP(ApproximatePOMDP):
         roots = [int(i) for i in np.flatnonzero(observed >= floor)]
         weights = observed[roots]
         q = np.zeros(len(WARNINGS))
+        tree_plan = ""
         if roots:
-            q += weights @ self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots)[0]
-        q_u, mass_u = self.delay.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, b,
-                                          belief.just_expired, floor)
+            q_obs, seqs = self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots)
+            q += weights @ q_obs
+            tree_plan = " ".join(WARNINGS[i] for i in seqs[int(np.argmax(weights))])
+        q_u, mass_u, plans = self.delay.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, b,
+                                                 belief.just_expired, floor)
         total = float(weights.sum()) + mass_u
         if total <= 0.0:  # nothing above the floor: fall back to the most likely mode
             return super().q_values(obs, belief)
         labels = [*self._labels(roots), "UNOBSERVED"]
-        return (q + q_u) / total, labels, np.append(weights, mass_u), ""
+        q = (q + q_u) / total
+        # the plan: the optimal spine sequence that starts with the chosen warning
+        plan = " ".join(WARNINGS[w] for w in plans[int(np.argmax(q))] if w >= 0) \
+            if mass_u > 0.0 else tree_plan
+        return q, labels, np.append(weights, mass_u), plan
 
 
 @functools.lru_cache(maxsize=16)

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
+from warnsim.config import Config, ConfigError
 from warnsim.estimator import BeliefFilter
 from warnsim.methods.base import EpisodeContext, Observation, WarningMethod
+from warnsim.scenario import Scenario
 from warnsim.warning import WarningLevel
 
 TIME_TOL = 1e-6
@@ -31,24 +35,44 @@ class Schedule(WarningMethod):
 
     @staticmethod
     def parse(text: str) -> list[tuple[float, WarningLevel]]:
-        """``"0:takeover,1.5:voice"`` -> [(0.0, takeover), (1.5, voice)]."""
-        out = []
+        """``"0:takeover,1.5:voice"`` -> [(0.0, takeover), (1.5, voice)]; a bad entry, a
+        time that is not a finite number >= 0 or a time given twice is a
+        :class:`~warnsim.config.ConfigError` naming ``--schedule``."""
+        out: list[tuple[float, WarningLevel]] = []
         for part in filter(None, (p.strip() for p in text.split(","))):
-            t, _, w = part.partition(":")
+            t_text, sep, w = part.partition(":")
             try:
-                out.append((float(t), WarningLevel.parse(w.strip())))
+                t = float(t_text)
+                level = WarningLevel.parse(w.strip())
             except ValueError as exc:
-                raise ValueError(f"schedule entry {part!r}: expected TIME:WARNING with WARNING "
-                                 f"one of none, text, voice, alarm, takeover ({exc})") from None
+                raise ConfigError("--schedule", part, "expected TIME:WARNING with TIME in s and "
+                                  "WARNING one of none, text, voice, alarm, takeover "
+                                  f"({exc})") from None
+            if not sep or not math.isfinite(t) or t < 0:
+                raise ConfigError("--schedule", part, "TIME must be a finite number of seconds "
+                                  ">= 0")
+            if any(abs(t - t0) < TIME_TOL for t0, _ in out):
+                raise ConfigError("--schedule", part, f"time {t:g} s is given twice: one warning "
+                                  "per decision instant")
+            out.append((t, level))
         return out
+
+    def check(self, cfg: Config, scenario: Scenario) -> None:
+        """Every time must be a decision instant of the episode (the last one is the last
+        multiple of ``planner.dt`` before the episode's end)."""
+        period = cfg.planner.dt
+        every = round(period / scenario.step_length)
+        last = ((scenario.n_steps - 1) // max(every, 1)) * every * scenario.step_length
+        for t, w in self.items:
+            k = t / period
+            if abs(k - round(k)) > TIME_TOL or t > last + TIME_TOL:
+                raise ConfigError("--schedule", f"{t:g}:{w.name}", f"time {t:g} s is not a "
+                                  f"decision instant: a multiple of planner.dt = {period:g} s "
+                                  f"from 0 to {last:g} s (the {scenario.duration:g} s "
+                                  "episode's last decision)")
 
     def reset(self, ctx: EpisodeContext) -> None:
         period = ctx.decision_steps * ctx.step_length
-        for t, _ in self.items:
-            k = t / period
-            if t < 0 or abs(k - round(k)) > TIME_TOL or t > ctx.scenario.duration:
-                raise ValueError(f"schedule time {t} s is not a decision instant (a multiple of "
-                                 f"{period} s within the {ctx.scenario.duration} s episode)")
         self._pending = {round(t / period): w for t, w in self.items}
         self._period = period
 

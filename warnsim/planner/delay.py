@@ -32,6 +32,7 @@ import math
 import numpy as np
 
 from warnsim._jit import njit
+from warnsim.config import MAX_DELAY_LAG, ConfigError
 from warnsim.modes import BLIND, SAFE, Kind, ModeSpace
 from warnsim.planner import kernel
 from warnsim.planner.prediction import Prediction
@@ -96,8 +97,10 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
              brake: int, delays: np.ndarray, delay_after: np.ndarray, t_d: int, every: int,
              costs: np.ndarray, gamma: float, q0: float, root_mass: np.ndarray,
              root_clock: np.ndarray, root_row: np.ndarray, root_after: np.ndarray,
-             root_credit: np.ndarray) -> np.ndarray:
-    """Q of every first warning on the delay-aware spine (see the module doc).
+             root_credit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Q of every first warning on the delay-aware spine (see the module doc), and for each
+    first warning the optimal warning sequence that achieves it ``(W, H)`` (-1 after the
+    spine's contact, where no further warning matters).
 
     ``r_b`` ``(H,)``: the blind spine's reward per planner step (penalty included),
     ``alive`` ``(H + 1,)``: no contact before that node; ``g`` ``(H, n)``: rollout returns
@@ -120,6 +123,7 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
     n_states = n_w**lag
     # tail: value per unit BLIND mass at t - lag, state = the last `lag` warnings
     value = np.zeros((horizon + 1, n_states))
+    policy = np.zeros((horizon + 1, n_states), dtype=np.int64)
     n_pk = lag * n_d
     pk_mass = np.zeros(n_pk)
     pk_te = np.zeros(n_pk, dtype=np.int64)
@@ -167,6 +171,7 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
                     v += scale * value[t + 1, nxt]
                 if v > best:
                     best = v
+                    policy[t, s] = w
             value[t, s] = best
     # head: enumerate the first `first` warnings with the actual masses
     q_first = np.full(n_w, -math.inf)
@@ -183,6 +188,8 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
         base += root_mass[p] * root_credit[p]
     seq = np.zeros(first, dtype=np.int64)
     qs = np.zeros(first + 1)
+    best_seq = np.full((n_w, first), -1, dtype=np.int64)
+    best_tail = np.full(n_w, -1, dtype=np.int64)  # the tail's state after the head, or -1
     for code in range(n_w**first):
         c = code
         for i in range(first - 1, -1, -1):
@@ -220,14 +227,32 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
                     mass[p] = 0.0
             q *= mats[w, blind, blind]
         qs[first] = q
+        tail = -1
         if not ended and first < horizon and alive[first]:
             s = 0
             for i in range(first - lag, first):
                 s = s * n_w + seq[i]
             total += qs[first - lag] * value[first, s]
+            tail = s
         if total > q_first[seq[0]]:
             q_first[seq[0]] = total
-    return q_first
+            best_tail[seq[0]] = tail
+            for i in range(first):
+                best_seq[seq[0], i] = seq[i] if alive[i] else -1
+    plans = np.full((n_w, horizon), -1, dtype=np.int64)
+    for w0 in range(n_w):
+        plans[w0, :first] = best_seq[w0]
+        s = best_tail[w0]
+        t = first
+        while s >= 0 and t < horizon and alive[t]:
+            w = policy[t, s]
+            plans[w0, t] = w
+            nxt = 0
+            for i in range(1, lag):
+                nxt = nxt * n_w + (s // n_w ** (lag - 1 - i)) % n_w
+            s = nxt * n_w + w if lag > 0 else 0
+            t += 1
+    return q_first, plans
 
 
 class DelayAwareSearch:
@@ -237,6 +262,11 @@ class DelayAwareSearch:
     def __init__(self, search: TreeSearch) -> None:
         self.search = search
         space: ModeSpace = search.space
+        lag = space.T_D_steps // search.every
+        if lag > MAX_DELAY_LAG:
+            raise ConfigError("config", "driver.T_D", f"pomdp_delay needs floor(T_D / "
+                              f"planner.dt) <= {MAX_DELAY_LAG} (its dynamic program has 5^that "
+                              f"states), got {space.T_D_steps} steps / {search.every} = {lag}")
         self.space = space
         self.blind = space.index[BLIND]
         self.safe = space.index[SAFE]
@@ -266,8 +296,11 @@ class DelayAwareSearch:
         self._roll_sched = sched
 
     def q_values(self, x0: float, v0: float, pred: Prediction, belief: np.ndarray,
-                 just_expired: np.ndarray, floor: float) -> tuple[np.ndarray, float]:
-        """``(Q_U (W,), total unobserved mass)`` for the unobserved part of ``belief``.
+                 just_expired: np.ndarray, floor: float
+                 ) -> tuple[np.ndarray, float, np.ndarray]:
+        """``(Q_U (W,), total unobserved mass, plans (W, H))`` for the unobserved part of
+        ``belief``; ``plans[w]`` is the optimal warning sequence on the spine that starts
+        with ``w`` (-1 where the spine has ended in a contact).
 
         ``just_expired`` is the mass that reached SAFE or BRAKE from a DELAY(BLIND -> .) in
         the estimator's last clock step (not yet corrected by any action).
@@ -282,7 +315,7 @@ class DelayAwareSearch:
         masses = np.array([belief[i] if self.u_mask[i] else just_expired[i] for i in root_idx])
         total = q0 + float(masses.sum()) if len(root_idx) else q0
         if total <= 0.0:
-            return np.zeros(N_W), 0.0
+            return np.zeros(N_W), 0.0, np.full((N_W, s.horizon), -1, dtype=np.int64)
         spine = np.array([s.schedules[self.blind]])
         roll_step = np.concatenate([self._roll_step, np.zeros(len(root_idx), np.int64)])
         roll_sched = np.concatenate([self._roll_sched, s.schedules[root_idx].reshape(
@@ -314,12 +347,12 @@ class DelayAwareSearch:
                 rows.append(self.delays[0] if len(self.delays) else i)
                 afters.append(i)
         credit = returns[n_grid:]
-        q = delay_dp(r_b, alive, g, s.transition.matrices, self.blind, self.brake, self.delays,
-                     self.delay_after, sp.T_D_steps, s.every, s.costs, s.gamma, q0,
-                     masses.astype(float), np.array(clocks, dtype=np.int64),
-                     np.array(rows, dtype=np.int64), np.array(afters, dtype=np.int64),
-                     credit.astype(float))
-        return q, total
+        q, plans = delay_dp(r_b, alive, g, s.transition.matrices, self.blind, self.brake,
+                            self.delays, self.delay_after, sp.T_D_steps, s.every, s.costs,
+                            s.gamma, q0, masses.astype(float), np.array(clocks, dtype=np.int64),
+                            np.array(rows, dtype=np.int64), np.array(afters, dtype=np.int64),
+                            credit.astype(float))
+        return q, total, plans
 
 
 __all__ = ["DelayAwareSearch", "delay_dp"]

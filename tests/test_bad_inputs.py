@@ -1,0 +1,215 @@
+"""Every bad input through the CLI: one line on stderr naming the option or key, and its exit
+status (2: bad input; 1: a SUMO failure or failed episodes; 0: a correct run).
+
+The table is the place where every new feature adds its own bad inputs: a row is
+``(id, argv, exit status, words the message must contain)``. ``{S}`` is the hard_brake
+scenario, ``{OUT}`` a fresh output directory, ``{FILE}`` an existing plain file, ``{EXP:...}``
+an experiment file made from ``runners/smoke.yaml`` with the replacements given after the
+colon (``old=>new``, separated by ``|``), ``{DIR:...}`` a directory holding the given
+``episodes.csv`` text.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from warnsim.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "sumo_scenarios" / "hard_brake" / "scenario.yaml"
+SMOKE = ROOT / "runners" / "smoke.yaml"
+RUN = ["run", "{S}", "--out", "{OUT}"]
+NONE = [*RUN, "--method", "none"]
+SWEEP = ["sweep", "{EXP:}", "--out", "{OUT}", "--workers", "1"]
+
+CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
+    # --- files and names
+    ("missing scenario", ["run", "{OUT}/nope.yaml", "--method", "none", "--out", "{OUT}"], 2,
+     ("nope.yaml: file not found",)),
+    ("unknown method", [*RUN, "--method", "magic"], 2,
+     ("--method magic", "unknown method 'magic'; available: none, schedule")),
+    ("argparse: gap not a number", [*NONE, "--gap", "abc"], 2, ("--gap", "invalid float")),
+    ("argparse: missing --out", ["run", "{S}", "--method", "none"], 2, ("--out",)),
+    ("run --out is a file", [*NONE[:3], "{FILE}", *NONE[4:]], 2, ("--out", "not a directory")),
+    ("sweep --out is a file", ["sweep", "{EXP:}", "--out", "{FILE}"], 2,
+     ("--out", "not a directory")),
+    # --- configuration overrides
+    ("unknown config key", [*NONE, "--set", "planner.horizn=3"], 2,
+     ("--set planner.horizn=3", "planner.horizn: unknown key")),
+    ("out of range", [*NONE, "--set", "planner.horizon=-1"], 2, ("must be in [1, 40]",)),
+    ("horizon explodes", [*NONE, "--set", "planner.horizon=1000"], 2,
+     ("planner.horizon", "must be in [1, 40]")),
+    ("lookahead explodes", [*NONE, "--set", "planner.horizon=39", "--set", "planner.dt=1.0"],
+     2, ("planner.horizon", "at most 20 s")),
+    ("T_D explodes pomdp_delay", [*RUN, "--method", "pomdp_delay", "--set", "driver.T_D=5"], 2,
+     ("driver.T_D", "pomdp_delay needs floor(T_D / planner.dt) <= 6")),
+    ("T_D beyond 10 s", [*NONE, "--set", "driver.T_D=11"], 2, ("driver.T_D", "at most 10 s")),
+    ("malformed --set value", [*NONE, "--set", "planner.horizon=[1"], 2,
+     ("--set planner.horizon=[1", "not valid YAML")),
+    ("--set without =", [*NONE, "--set", "planner.horizon"], 2, ("KEY=VALUE",)),
+    ("negative seed", [*NONE, "--seed", "-1"], 2, ("--seed", ">= 0")),
+    ("dt not a multiple of the step", [*NONE, "--set", "planner.dt=0.25"], 2,
+     ("planner.dt", "whole multiple")),
+    # --- the scenario and its geometry
+    ("unknown scenario key", [*NONE, "--set", "scenario.ego.sped=3"], 2,
+     ("ego.sped: unknown key",)),
+    ("base_dir is not a key", [*NONE, "--set", "scenario.base_dir=x"], 2,
+     ("base_dir: unknown key",)),
+    ("negative gap", [*NONE, "--gap", "-2"], 2, ("--gap", "dangerous.d_gap", ">= 0 m")),
+    ("infinite gap", [*NONE, "--gap", "inf"], 2, ("--gap", "dangerous.d_gap", "finite")),
+    ("NaN gap", [*NONE, "--gap", "nan"], 2, ("--gap", "dangerous.d_gap", "finite")),
+    ("gap beyond the road", [*NONE, "--gap", "2000"], 2,
+     ("--gap", "dangerous.d_gap", "beyond the end", "at t = 0")),
+    ("leader runs off the road", [*NONE, "--gap", "1000"], 2,
+     ("dangerous.d_gap", "beyond the end", "at its initial speed")),
+    ("ego beyond the road", [*NONE, "--set", "scenario.ego.position=1150"], 2,
+     ("--set scenario.ego.position=1150", "ego.position", "beyond the end")),
+    ("ego before the road", [*NONE, "--set", "scenario.ego.position=10"], 2,
+     ("scenario.yaml: background.0.offset", "before the road begins", "ego.position")),
+    ("ego lane missing", [*NONE, "--set", "scenario.ego.lane=5"], 2,
+     ("ego.lane", "lane 5 does not exist", "2 lane(s)")),
+    ("leader lane missing", [*NONE, "--set", "scenario.dangerous.lane=4"], 2,
+     ("dangerous.lane", "lane 4 does not exist")),
+    ("background lane missing",
+     [*NONE, "--set", "scenario.background=[{id: b, lane: 7, offset: -30}]"], 2,
+     ("background.0.lane", "lane 7 does not exist")),
+    ("background overlaps the ego",
+     [*NONE, "--set", "scenario.background=[{id: b, lane: 0, offset: 2.0}]"], 2,
+     ("background.0.offset", "overlaps 'ego' at t = 0")),
+    ("speed above the road's limit", [*NONE, "--set", "scenario.ego.speed=60"], 2,
+     ("ego.speed", "must be in [0, 50]")),
+    ("manoeuvre after the episode",
+     [*NONE, "--set", "scenario.dangerous.manoeuvre.start=9"], 2,
+     ("dangerous.manoeuvre.start", "before the end of the episode")),
+    ("NaN in a manoeuvre", [*NONE, "--set", "scenario.dangerous.manoeuvre.decel=.nan"], 2,
+     ("dangerous.manoeuvre.decel", "finite")),
+    ("episode too long", [*NONE, "--set", "scenario.duration=100000"], 2,
+     ("duration", "at most 100000")),
+    ("lane width is not the network's", [*NONE, "--set", "scenario.lane_width=3.5"], 2,
+     ("lane_width", "3.2 m wide")),
+    ("missing SUMO configuration", [*NONE, "--set", "scenario.sumocfg=missing.sumocfg"], 2,
+     ("sumocfg", "not found")),
+    # --- the schedule
+    ("schedule: not an instant", [*RUN, "--method", "schedule", "--schedule", "0.3:voice"], 2,
+     ("--schedule", "not a decision instant")),
+    ("schedule: unknown warning", [*RUN, "--method", "schedule", "--schedule", "0:beep"], 2,
+     ("--schedule", "unknown warning 'beep'")),
+    ("schedule: infinite time", [*RUN, "--method", "schedule", "--schedule", "inf:alarm"], 2,
+     ("--schedule", "finite")),
+    ("schedule: NaN time", [*RUN, "--method", "schedule", "--schedule", "nan:alarm"], 2,
+     ("--schedule", "finite")),
+    ("schedule: the episode's end", [*RUN, "--method", "schedule", "--schedule", "8.0:alarm"],
+     2, ("--schedule", "from 0 to 7.5 s")),
+    ("schedule: a time twice", [*RUN, "--method", "schedule", "--schedule", "0:voice,0:text"],
+     2, ("--schedule", "given twice")),
+    ("schedule: no time", [*RUN, "--method", "schedule", "--schedule", "alarm"], 2,
+     ("--schedule",)),
+    ("schedule: missing", [*RUN, "--method", "schedule"], 2, ("needs --schedule",)),
+    ("schedule: wrong method", [*NONE, "--schedule", "0:alarm"], 2,
+     ("--schedule is only for --method schedule",)),
+    # --- a population that the old rejection sampler could not draw: a correct run now
+    ("degenerate truncation runs",
+     [*NONE, "--set", "driver.T_D={dist: normal, mean: 1, std: 0.3, low: 1, high: 1}"], 0, ()),
+    # --- experiments: every error at load time, exit 2, before any episode runs
+    ("experiment: NaN gap", [*SWEEP[:1], "{EXP:gaps: [8.5, 18.5]=>gaps: [.nan]}", *SWEEP[2:]],
+     2, ("gaps.0", "finite")),
+    ("experiment: gap twice",
+     [*SWEEP[:1], "{EXP:gaps: [8.5, 18.5]=>gaps: [13.5, 13.5]}", *SWEEP[2:]], 2,
+     ("gaps.1", "given twice")),
+    ("experiment: replicate twice",
+     [*SWEEP[:1], "{EXP:seeds: 4=>seed_list: [3, 3]}", *SWEEP[2:]], 2,
+     ("seed_list.1", "given twice")),
+    ("experiment: method twice",
+     [*SWEEP[:1], "{EXP:rule_reissue]=>pomdp]}", *SWEEP[2:]], 2, ("methods.1", "given twice")),
+    ("experiment: grid value twice",
+     [*SWEEP[:1], "{EXP:[0.8, 1.2]=>[0.8, 0.8]}", *SWEEP[2:]], 2,
+     ("grid.driver.T_D.1", "given twice")),
+    ("experiment: unknown key in set",
+     [*SWEEP[:1], "{EXP:grid:=>set: {planner.horizn: 3}\ngrid:}", *SWEEP[2:]], 2,
+     ("smoke.yaml: set.planner.horizn: unknown key",)),
+    ("experiment: bad grid value",
+     [*SWEEP[:1], "{EXP:driver.T_D: [0.8, 1.2]=>planner.horizon: [4, -1]}", *SWEEP[2:]], 2,
+     ("grid value -1", "grid.planner.horizon: must be in [1, 40]")),
+    ("experiment: scenario key in set",
+     [*SWEEP[:1], "{EXP:grid:=>set: {scenario.ego.lane: 3}\ngrid:}", *SWEEP[2:]], 2,
+     ("set.scenario.ego.lane", "lane 3 does not exist")),
+    ("experiment: gap beyond the road",
+     [*SWEEP[:1], "{EXP:gaps: [8.5, 18.5]=>gaps: [8.5, 5000]}", *SWEEP[2:]], 2,
+     ("gaps.1", "beyond the end")),
+    ("experiment: pomdp_delay's T_D on the grid",
+     [*SWEEP[:1], "{EXP:pomdp,=>pomdp_delay,|[0.8, 1.2]=>[0.8, 4.0]}", *SWEEP[2:]], 2,
+     ("method pomdp_delay", "driver.T_D=4.0", "pomdp_delay needs")),
+    ("experiment: too many seeds", [*SWEEP[:1], "{EXP:seeds: 4=>seeds: 1000000000}",
+                                    *SWEEP[2:]], 2, ("seeds", "an integer in [1, 10000000]")),
+    ("experiment: malformed YAML", [*SWEEP[:1], "{EXP:gaps: [8.5, 18.5]=>gaps: [8.5}",
+                                    *SWEEP[2:]], 2, ("malformed YAML at line",)),
+    ("experiment: malformed scenario YAML",
+     [*SWEEP[:1], "{EXP:../sumo_scenarios/hard_brake/scenario.yaml=>{FILE}}", *SWEEP[2:]], 2,
+     ("afile.yaml", "malformed YAML")),
+    ("sweep: --scheduler without dask", [*SWEEP, "--scheduler", "tcp://127.0.0.1:1"], 2,
+     ("--scheduler is only for --executor dask",)),
+    ("sweep: no scheduler there", [*SWEEP, "--executor", "dask", "--scheduler",
+                                   "tcp://127.0.0.1:1", "--connect-timeout", "1"], 2,
+     ("--scheduler", "tcp://127.0.0.1:1", "no Dask scheduler answered within 1 s")),
+    ("sweep: zero workers", [*SWEEP[:-1], "0"], 2, ("--workers must be >= 1",)),
+    # --- reports
+    ("report: no directory", ["report", "{OUT}/nothing"], 2, ("is not a directory",)),
+    ("report: every episode failed", ["report", "{DIR:EMPTY}"], 2, ("has no episodes",)),
+    ("report: an unrelated CSV", ["report", "{DIR:a,b\n1,2\n}"], 2,
+     ("not a warnsim episodes.csv", "missing columns scenario")),
+    # --- benchmarks
+    ("bench: negative n", ["bench", "planner", "-n", "-1"], 2, ("-n must be >= 1",)),
+    ("bench: zero n", ["bench", "episode", "-n", "0"], 2, ("-n must be >= 1",)),
+    ("bench: unknown benchmark", ["bench", "everything"], 2, ("invalid choice",)),
+]
+
+
+def _expand(arg: str, tmp: Path) -> str:
+    out = tmp / "out"
+    text = arg.replace("{S}", str(SCENARIO)).replace("{OUT}", str(out))
+    afile = tmp / "afile.yaml"
+    afile.write_text("a: [unclosed\n")
+    text = text.replace("{FILE}", str(afile))
+    m = re.fullmatch(r"\{EXP:(.*)\}", text, flags=re.S)
+    if m:
+        body = SMOKE.read_text()
+        for pair in filter(None, m.group(1).split("|")):
+            old, new = pair.split("=>")
+            assert old in body, old
+            body = body.replace(old, new)
+        path = tmp / "smoke.yaml"
+        path.write_text(body.replace("../sumo_scenarios", str(ROOT / "sumo_scenarios")))
+        return str(path)
+    m = re.fullmatch(r"\{DIR:(.*)\}", text, flags=re.S)
+    if m:
+        d = tmp / "sweep_dir"
+        d.mkdir(exist_ok=True)
+        from warnsim.episode import EPISODE_COLUMNS
+
+        csv = ",".join(EPISODE_COLUMNS) + "\n" if m.group(1) == "EMPTY" else m.group(1)
+        (d / "episodes.csv").write_text(csv)
+        return str(d)
+    return text
+
+
+@pytest.mark.parametrize(("argv", "status", "needles"), [c[1:] for c in CASES],
+                         ids=[c[0] for c in CASES])
+def test_bad_input(argv: list[str], status: int, needles: tuple[str, ...], tmp_path: Path,
+                   capsys: pytest.CaptureFixture[str]) -> None:
+    args = [_expand(a, tmp_path) for a in argv]
+    try:
+        code = main(args)
+    except SystemExit as exc:  # argparse exits by itself
+        code = int(exc.code or 0)
+    err = capsys.readouterr().err
+    assert code == status, (args, err)
+    assert "Traceback" not in err
+    if status == 2:
+        assert err.count("\n") == 1 and err.startswith("warnsim: error: "), err
+    for needle in needles:
+        assert needle in err, (needle, err)
+    if status == 2 and args[0] == "sweep":
+        assert not (tmp_path / "out" / "parts").exists()  # refused before any episode ran

@@ -1,0 +1,107 @@
+"""What a scenario's SUMO files say about the road, read once at load time (no libsumo).
+
+A scenario's vehicles drive on the route ``road`` of its route files. Today's scenes are on
+that route's first edge (positions are distances along it), so the load-time checks of
+:mod:`warnsim.scenario` need: the files exist and parse, the route exists, and its first
+edge's length, lane count and lane widths. The network is read with SUMO's own ``sumolib``;
+results are cached per file and modification time, so a sweep reads each network once.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from xml.etree import ElementTree
+
+from warnsim.config import ConfigError
+
+ROUTE_ID = "road"
+"""The route every scenario vehicle is written on (``sumo_scenarios/*/road.rou.xml``)."""
+
+
+@dataclass(frozen=True)
+class Road:
+    """The first edge of route ``road``: where every vehicle of a scenario departs."""
+
+    edge: str
+    length: float  # m, the shortest of its lanes
+    lane_widths: tuple[float, ...]  # m, right (index 0) to left
+    net_file: str
+    route_files: tuple[str, ...]
+
+    @property
+    def lanes(self) -> int:
+        return len(self.lane_widths)
+
+    @property
+    def files(self) -> tuple[str, ...]:
+        """Every SUMO file the scenario's episodes read (for fingerprints)."""
+        return (self.net_file, *self.route_files)
+
+
+def _input_values(cfg: Path, key: str, source: str) -> list[Path]:
+    try:
+        root = ElementTree.parse(cfg).getroot()
+    except (ElementTree.ParseError, OSError) as exc:
+        raise ConfigError(source, "sumocfg", f"{cfg} is not a valid SUMO configuration: "
+                          f"{exc}") from None
+    node = root.find(f"./input/{key}")
+    if node is None or not (node.get("value") or "").strip():
+        raise ConfigError(source, "sumocfg", f"{cfg} must name input/{key}")
+    files = [cfg.parent / f.strip() for f in (node.get("value") or "").split(",") if f.strip()]
+    for f in files:
+        if not f.is_file():
+            raise ConfigError(source, "sumocfg", f"{cfg}: {key} {f} not found")
+    return files
+
+
+def read_road(sumocfg: str | os.PathLike, source: str) -> Road:
+    """The :class:`Road` of a SUMO configuration; any missing or malformed file is a
+    :class:`ConfigError` naming ``source`` (the scenario file) and ``sumocfg``."""
+    cfg = Path(sumocfg)
+    if not cfg.is_file():
+        raise ConfigError(source, "sumocfg", f"SUMO configuration {cfg} not found")
+    try:
+        return _read_road(str(cfg.resolve()), cfg.stat().st_mtime_ns)
+    except ConfigError as exc:
+        raise ConfigError(source, exc.path, exc.reason) from None
+
+
+@functools.lru_cache(maxsize=64)
+def _read_road(cfg_path: str, _mtime_ns: int) -> Road:
+    import sumolib
+
+    cfg = Path(cfg_path)
+    net_file = _input_values(cfg, "net-file", cfg_path)[0]
+    route_files = _input_values(cfg, "route-files", cfg_path)
+    edges = None
+    for rf in route_files:
+        try:
+            root = ElementTree.parse(rf).getroot()
+        except ElementTree.ParseError as exc:
+            raise ConfigError(cfg_path, "sumocfg", f"route file {rf} is not valid XML: {exc}"
+                              ) from None
+        for route in root.iter("route"):
+            if route.get("id") == ROUTE_ID:
+                edges = (route.get("edges") or "").split()
+    if not edges:
+        raise ConfigError(cfg_path, "sumocfg", f"no route {ROUTE_ID!r} with edges in "
+                          f"{', '.join(map(str, route_files))}")
+    try:
+        net = sumolib.net.readNet(str(net_file))
+    except Exception as exc:  # sumolib raises whatever its SAX parser meets
+        raise ConfigError(cfg_path, "sumocfg", f"network {net_file} could not be read: "
+                          f"{type(exc).__name__}: {exc}") from None
+    if not net.hasEdge(edges[0]):
+        raise ConfigError(cfg_path, "sumocfg", f"route {ROUTE_ID!r} starts on edge "
+                          f"{edges[0]!r}, which {net_file} does not have")
+    edge = net.getEdge(edges[0])
+    lanes = edge.getLanes()
+    return Road(edge=edges[0], length=min(lane.getLength() for lane in lanes),
+                lane_widths=tuple(lane.getWidth() for lane in lanes), net_file=str(net_file),
+                route_files=tuple(str(f) for f in route_files))
+
+
+__all__ = ["ROUTE_ID", "Road", "read_road"]
