@@ -42,13 +42,14 @@ def test_rule_at_alpha_one_is_eq13_exactly() -> None:
     hits = 0
     for _ in range(2000):
         gap, v_f, v_e = rng.uniform(0, 40), rng.uniform(0, 20), rng.uniform(0, 20)
-        eq13 = gap + v_f**2 / (2 * abs(acc_min)) - v_e**2 / (2 * abs(acc_min)) <= 0.0
-        d_min = rule_d_min(gap, v_f, v_e, acc_min, T_D)
-        alpha1 = d_min <= -1.0 * v_e * T_D
-        assert alpha1 == eq13 or math.isclose(d_min, -v_e * T_D, abs_tol=1e-9)
+        # eq. 13, written out from the paper (no warnsim code): braking now, without the
+        # reaction delay, the ego still reaches the point where the front vehicle stops
+        margin = gap + v_f**2 / (2 * abs(acc_min)) - v_e**2 / (2 * abs(acc_min))
+        if abs(margin) < 1e-9:
+            continue  # on the boundary rounding decides
         lvl = rule_level(gap, v_f, v_e, acc_min, T_D, only_takeover)
-        assert (lvl is W.takeover) == alpha1
-        hits += alpha1
+        assert (lvl is W.takeover) == (margin <= 0.0), (gap, v_f, v_e)
+        hits += margin <= 0.0
     assert 100 < hits < 1900
 
 

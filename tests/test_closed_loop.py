@@ -131,6 +131,27 @@ def run_cli(tmp_path: Path, name: str, *args: str) -> Path:
     return out
 
 
+def test_every_output_but_timing_is_byte_identical_for_a_seed(tmp_path: Path) -> None:
+    """The README's promise, file by file, with a searcher (decisions.csv and its plan);
+    the written scenario.yaml and config.yaml reload into the same episode."""
+    common = ("--method", "pomdp_delay", "--gap", "8.5", "--seed", "5")
+    a = run_cli(tmp_path, "a", *common)
+    b = run_cli(tmp_path, "b", *common)
+    files = ("steps.csv", "episodes.csv", "decisions.csv", "config.yaml", "scenario.yaml")
+    for f in files:
+        assert (a / f).read_bytes() == (b / f).read_bytes(), f
+    timing = pd.read_csv(a / "timing.csv")
+    dec = pd.read_csv(a / "decisions.csv", keep_default_na=False)
+    assert list(timing.t) == list(dec.t) and (timing.wall_ms > 0).all()
+    assert (dec.plan != "").all()  # pomdp_delay's plan: the spine's optimal sequence
+    assert [p.split()[0] for p in dec.plan] == list(dec.chosen)
+    again = tmp_path / "again"
+    assert main(["run", str(a / "scenario.yaml"), "--config", str(a / "config.yaml"),
+                 "--out", str(again), *common]) == 0
+    for f in files:
+        assert (again / f).read_bytes() == (a / f).read_bytes(), f
+
+
 def test_same_seed_gives_byte_identical_csvs(tmp_path: Path) -> None:
     common = ("--method", "schedule", "--schedule", "0.5:voice,1.0:alarm", "--gap", "13.5")
     a = run_cli(tmp_path, "a", *common, "--seed", "11")
@@ -188,3 +209,17 @@ def test_simulation_is_closed_on_every_path(scenarios) -> None:
     # a fresh simulation starts at once: the failed one was closed
     r = run_episode(scenarios["hard_brake"], Config(), make_method("none"), seed=0)
     assert r.summary["collided"] == 1
+
+
+def test_belief_fallbacks_are_counted_in_episodes_csv(scenarios) -> None:
+    """A likelihood so sharp that every mode's underflows, with no outlier density: every
+    correction falls back to the initial belief, and episodes.csv says how often."""
+    cfg = load_config(overrides={"driver.likelihood_sigma": 1e-200,
+                                 "estimator.outlier_weight": 0.0})
+    r = run_episode(scenarios["hard_brake"], cfg, make_method("pomdp"), seed=0, d_gap=13.5)
+    steps = len(r.steps)
+    assert r.summary["belief_fallbacks"] == steps > 0
+    ok = run_episode(scenarios["hard_brake"], load_config(), make_method("pomdp"), seed=0,
+                     d_gap=13.5)
+    assert ok.summary["belief_fallbacks"] == 0
+

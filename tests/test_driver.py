@@ -103,13 +103,21 @@ def test_ground_truth_driver_is_reproducible_from_its_generator(cfg: Config,
 
 
 def test_noise_stream_is_independent_of_the_warnings(cfg: Config, model: DriverModel) -> None:
-    """Common random numbers: warnings do not shift the noise a BLIND driver sees."""
-    quiet = GroundTruthDriver.from_config(cfg, model, np.random.default_rng(3))
-    warned = GroundTruthDriver.from_config(cfg, model, np.random.default_rng(3))
-    quiet.warn(WarningLevel.none)
-    warned.warn(WarningLevel.text)
-    if warned.mode == BLIND:  # the text was not noticed: identical actions
-        assert drive_truth(quiet, 10) == drive_truth(warned, 10)
+    """Common random numbers: warnings do not shift the noise a BLIND driver sees. For T_D
+    (1 s) after a text a driver acts blind whether or not they noticed it, so the first 10
+    actions equal an unwarned driver's, for every seed; a noticed warning shows after."""
+    noticed = 0
+    for seed in range(20):
+        quiet = GroundTruthDriver.from_config(cfg, model, np.random.default_rng(seed))
+        warned = GroundTruthDriver.from_config(cfg, model, np.random.default_rng(seed))
+        quiet.warn(WarningLevel.none)
+        warned.warn(WarningLevel.text)
+        was_noticed = warned.mode != BLIND
+        a_quiet, a_warned = drive_truth(quiet, 25), drive_truth(warned, 25)
+        assert a_quiet[:10] == a_warned[:10]
+        assert (a_quiet[10:] != a_warned[10:]) == was_noticed
+        noticed += was_noticed
+    assert 0 < noticed < 20  # both outcomes occurred (text is noticed with p = 0.4)
 
 
 def test_population_draws_timings_per_driver(model: DriverModel) -> None:

@@ -117,11 +117,23 @@ def test_prediction_step_spreads_belief_by_the_table(cfg: Config, model: DriverM
 def test_an_action_no_mode_explains_does_not_collapse_the_belief(cfg: Config,
                                                                  model: DriverModel,
                                                                  space: ModeSpace) -> None:
-    filt = BeliefFilter.from_config(cfg, model, space)
-    before = filt.belief.copy()
-    filt.correct(11.0, np.inf, 0.0, a_obs=-8.5)  # both modes predict ~0 m/s^2
-    assert np.all(np.isfinite(filt.belief)) and filt.belief.sum() == pytest.approx(1.0)
-    np.testing.assert_allclose(filt.belief, before, atol=1e-6)
+    """Above v0 with a slow leader close ahead, SAFE brakes hard and BLIND slows gently; a
+    full acceleration is far from both. The outlier density makes it leave the belief where
+    it was; without it (weight 0), the less absurd mode would take all the belief."""
+    v, gap, v_lead, a_obs = 15.0, 8.0, 5.0, 1.9
+    safe_mean, blind_mean = (float(model.behaviour_means(v, gap, v_lead)[int(k)])
+                             for k in (Kind.SAFE, Kind.BLIND))
+    sigma = cfg.driver.likelihood_sigma
+    assert abs(safe_mean - blind_mean) > 5 * sigma  # the modes differ ...
+    assert min(abs(a_obs - safe_mean), abs(a_obs - blind_mean)) > 10 * sigma  # ... and neither
+    for weight, kept in ((cfg.estimator.outlier_weight, True), (0.0, False)):
+        filt = BeliefFilter(model, TransitionModel(cfg.transition, space), sigma,
+                            {"blind": 0.5, "safe": 0.5}, outlier_weight=weight)
+        before = filt.belief.copy()
+        filt.correct(v, gap, v_lead, a_obs)
+        assert np.all(np.isfinite(filt.belief)) and filt.belief.sum() == pytest.approx(1.0)
+        assert np.allclose(filt.belief, before, atol=1e-6) == kept, weight
+    assert filt.belief[space.index[BLIND]] > 0.999  # the collapse the outlier density prevents
     with pytest.raises(ValueError, match="finite"):
         filt.correct(11.0, np.inf, 0.0, a_obs=float("nan"))
 

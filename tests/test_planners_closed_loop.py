@@ -11,8 +11,10 @@ import pytest
 from warnsim.cli import main
 from warnsim.config import load_config
 from warnsim.episode import run_episode
-from warnsim.methods import make_method
+from warnsim.methods import WarningMethod, make_method
+from warnsim.modes import BLIND, Mode
 from warnsim.scenario import load_scenario
+from warnsim.warning import WarningLevel
 
 ROOT = Path(__file__).resolve().parents[1]
 SCEN = {n: load_scenario(ROOT / "sumo_scenarios" / n / "scenario.yaml")
@@ -47,6 +49,31 @@ def test_decisions_are_logged_and_consistent(tmp_path: Path) -> None:
     assert list(timing.t) == list(dec.t) and (timing.wall_ms > 0).all()
     first = dec.roots[0]
     assert "BLIND:0.5" in first and "SAFE:0.5" in first
+
+
+class Spy(WarningMethod):
+    """Records what the episode loop hands it."""
+
+    name = "spy"
+
+    def __init__(self, oracle: bool) -> None:
+        self.oracle = oracle  # type: ignore[misc]
+        self.seen: list = []
+
+    def decide(self, obs, belief):  # type: ignore[no-untyped-def]
+        self.seen.append(obs.true_mode)
+        return WarningLevel.alarm if obs.t == 0.0 else WarningLevel.none
+
+
+def test_only_an_oracle_method_is_handed_the_true_mode() -> None:
+    for oracle in (False, True):
+        spy = Spy(oracle)
+        run_episode(SCEN["hard_brake"], load_config(), spy, seed=3, d_gap=13.5)
+        assert len(spy.seen) > 3
+        if oracle:
+            assert all(isinstance(m, Mode) for m in spy.seen) and spy.seen[0] == BLIND
+        else:
+            assert spy.seen == [None] * len(spy.seen)
 
 
 def test_mdp_true_is_an_oracle_and_mdp_is_not() -> None:

@@ -71,3 +71,14 @@ def test_markdown_and_figures_are_written(swept: Path) -> None:
     assert figs == ["fig6_belief_pomdp.png", "fig7_speed_hard_brake_13.5.png",
                     "reward_vs_gap.png"]
     assert all((swept / "figures" / f).stat().st_size > 10_000 for f in figs)
+
+
+def test_figures_show_one_grid_point(swept: Path) -> None:
+    """Figs. 6 and 7 re-run (or read) episodes of the experiment's first grid point only:
+    the smoke grid has two T_D values, each with 4 drivers per method."""
+    from warnsim.report import _episode_steps
+
+    frames = _episode_steps(swept / "experiment.yaml", swept, "hard_brake", 13.5, "pomdp",
+                            range(40))
+    assert len(frames) == 4
+

@@ -6,7 +6,6 @@ import copy
 
 import numpy as np
 import pytest
-import yaml
 
 from warnsim.config import (
     ConfigError,
@@ -17,7 +16,7 @@ from warnsim.config import (
 )
 from warnsim.modes import BLIND, SAFE, Kind, Mode, ModeSpace, brake
 from warnsim.transition import TransitionModel
-from warnsim.warning import WARNINGS, WarningLevel
+from warnsim.warning import WarningLevel
 
 
 @pytest.fixture
@@ -133,12 +132,25 @@ def test_table_errors_come_through_the_config_loader(table_data: dict) -> None:
         build_config({"transition": table_data}, "exp.yaml")
 
 
-def test_shipped_file_says_its_numbers_are_illustrative() -> None:
+def test_shipped_table_encodes_the_orderings_its_file_claims(transition: TransitionModel
+                                                             ) -> None:
+    """The file's comment claims what its numbers encode: a more salient warning is noticed
+    more often (Lee et al. 2002; Scott & Gray 2008), startles an attentive driver into a
+    reflex brake more often (Wu & Boyle 2021), and a take-over brakes at once. Checked on
+    the table as the loader builds it, not on the file's text."""
     from pathlib import Path
 
     import warnsim
 
+    levels = [WarningLevel.none, WarningLevel.text, WarningLevel.voice, WarningLevel.alarm]
+    noticed = [1.0 - transition.distribution(BLIND, w).get(BLIND, 0.0) for w in levels]
+    assert noticed[0] == 0.0 and noticed == sorted(noticed) and len(set(noticed)) == 4
+    startled = [sum(p for m, p in transition.distribution(SAFE, w).items()
+                    if m.kind is Kind.BRAKE or (m.kind is Kind.DELAY and m.after is Kind.BRAKE))
+                for w in levels]
+    assert startled[:2] == [0.0, 0.0] and startled[1] < startled[2] < startled[3]
+    for mode in (BLIND, SAFE, brake(3), Mode(Kind.DELAY, 4, Kind.BLIND, Kind.SAFE)):
+        out = transition.distribution(mode, WarningLevel.takeover)
+        assert len(out) == 1 and next(iter(out)).kind is Kind.BRAKE
     text = (Path(warnsim.__file__).parent / "data" / "transition_default.yaml").read_text()
-    assert "ILLUSTRATIVE" in text
-    assert set(yaml.safe_load(text)) == {"BLIND", "SAFE", "BRAKE", "DELAY"}
-    assert all(set(v) == set(WARNINGS) for v in yaml.safe_load(text).values())
+    assert "ILLUSTRATIVE" in text  # and it says what it is

@@ -83,9 +83,11 @@ class DriverModel:
 
 
 def gaussian_loglik(a: float | np.ndarray, means: np.ndarray, sigma: float) -> np.ndarray:
-    """``log pi(a | mode)`` for a Gaussian of std ``sigma`` around each mean (broadcasts)."""
-    z = (np.asarray(a, dtype=float) - means) / sigma
-    return -0.5 * z * z - np.log(sigma) - LOG_SQRT_2PI
+    """``log pi(a | mode)`` for a Gaussian of std ``sigma`` around each mean (broadcasts);
+    ``-inf`` where it underflows (the estimator counts a belief that has no finite weight)."""
+    with np.errstate(over="ignore"):
+        z = (np.asarray(a, dtype=float) - means) / sigma
+        return -0.5 * z * z - np.log(sigma) - LOG_SQRT_2PI
 
 
 class GroundTruthDriver:
