@@ -8,12 +8,12 @@ from typing import Any
 
 import numpy as np
 
-from warnsim.config import MAX_DELAY_LAG, Config, ConfigError
+from warnsim.config import Config
 from warnsim.driver import DriverModel, seconds_to_steps
 from warnsim.estimator import BeliefFilter
 from warnsim.methods.base import EpisodeContext, Observation, WarningMethod
 from warnsim.modes import BLIND, Kind, Mode, ModeSpace
-from warnsim.planner.delay import DelayAwareSearch
+from warnsim.planner.delay import DelayAwareSearch, check_delay_lag
 from warnsim.planner.prediction import Predictor, make_predictor
 from warnsim.planner.search import TreeSearch
 from warnsim.scenario import Scenario
@@ -136,13 +136,8 @@ class DelayAwarePOMDP(ApproximatePOMDP):
         """The dynamic program's size: ``floor(T_D / planner.dt)`` at most
         :data:`~warnsim.config.MAX_DELAY_LAG` (nominal ``T_D``)."""
         dt = scenario.step_length
-        every = round(cfg.planner.dt / dt)
-        lag = seconds_to_steps(cfg.driver.T_D.nominal, dt) // max(every, 1)
-        if lag > MAX_DELAY_LAG:
-            raise ConfigError("config", "driver.T_D", f"pomdp_delay needs floor(T_D / "
-                              f"planner.dt) <= {MAX_DELAY_LAG} (its dynamic program has 5^that "
-                              f"states); T_D = {cfg.driver.T_D.nominal:g} s and dt = "
-                              f"{cfg.planner.dt:g} s give {lag}")
+        check_delay_lag(seconds_to_steps(cfg.driver.T_D.nominal, dt),
+                        round(cfg.planner.dt / dt))
 
     def reset(self, ctx: EpisodeContext) -> None:
         super().reset(ctx)

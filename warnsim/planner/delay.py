@@ -255,6 +255,17 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
     return q_first, plans
 
 
+def check_delay_lag(T_D_steps: int, every: int) -> None:
+    """The dynamic program's size: ``floor(T_D / planner.dt)`` at most
+    :data:`~warnsim.config.MAX_DELAY_LAG` (it has ``5 ** lag`` states), else a
+    :class:`ConfigError` naming ``driver.T_D``."""
+    lag = T_D_steps // max(every, 1)
+    if lag > MAX_DELAY_LAG:
+        raise ConfigError("config", "driver.T_D", f"pomdp_delay needs floor(T_D / planner.dt) "
+                          f"<= {MAX_DELAY_LAG} (its dynamic program has 5^that states); "
+                          f"T_D = {T_D_steps} steps and dt = {every} steps give {lag}")
+
+
 class DelayAwareSearch:
     """The delay-aware spine over a :class:`TreeSearch`'s models (same kernels, same tree
     structures for the observed part of the belief)."""
@@ -262,11 +273,7 @@ class DelayAwareSearch:
     def __init__(self, search: TreeSearch) -> None:
         self.search = search
         space: ModeSpace = search.space
-        lag = space.T_D_steps // search.every
-        if lag > MAX_DELAY_LAG:
-            raise ConfigError("config", "driver.T_D", f"pomdp_delay needs floor(T_D / "
-                              f"planner.dt) <= {MAX_DELAY_LAG} (its dynamic program has 5^that "
-                              f"states), got {space.T_D_steps} steps / {search.every} = {lag}")
+        check_delay_lag(space.T_D_steps, search.every)
         self.space = space
         self.blind = space.index[BLIND]
         self.safe = space.index[SAFE]
@@ -355,4 +362,4 @@ class DelayAwareSearch:
         return q, total, plans
 
 
-__all__ = ["DelayAwareSearch", "delay_dp"]
+__all__ = ["DelayAwareSearch", "check_delay_lag", "delay_dp"]
