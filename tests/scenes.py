@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from warnsim.scenario import DangerousSpec, Manoeuvre, Scenario
+from warnsim.scenario import DangerousSpec, Manoeuvre, Scenario, Script
 from warnsim.scene import Scene
 
 LANE_YS = (-4.8, -1.6)
@@ -42,5 +42,5 @@ def random_scene(rng: np.random.Generator, gap_max: float = 30.0
                   lane=np.array([0 if y_d < -3.2 else 1, 0, 0]),
                   length=np.full(3, 5.0), width=np.full(3, 1.8), lane_ys=LANE_YS)
     sc = Scenario(dangerous=DangerousSpec(speed=v_d, lane=1 if cut_in else 0, d_gap=gap,
-                                          vtype="car", manoeuvre=man))
+                                          vtype="car", manoeuvres=Script((man,))))
     return scene, sc, t

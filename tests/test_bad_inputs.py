@@ -83,7 +83,7 @@ CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
      ("ego.speed", "must be in [0, 50]")),
     ("manoeuvre after the episode",
      [*NONE, "--set", "scenario.dangerous.manoeuvre.start=9"], 2,
-     ("dangerous.manoeuvre.start", "before the end of the episode")),
+     ("dangerous.manoeuvres.0.start", "before the end of the episode")),
     ("NaN in a manoeuvre", [*NONE, "--set", "scenario.dangerous.manoeuvre.decel=.nan"], 2,
      ("dangerous.manoeuvre.decel", "finite")),
     ("episode too long", [*NONE, "--set", "scenario.duration=100000"], 2,

@@ -72,22 +72,76 @@ class EgoSpec:
 
 
 @dataclass(frozen=True)
-class Manoeuvre:
-    """What the dangerous vehicle does from ``start`` on.
+class Trigger:
+    """A condition that starts a manoeuvre, checked at the start of every step.
 
-    ``type: brake``: brake at ``decel`` (m/s^2, magnitude) to ``target_speed`` (m/s, 0
-    allowed) and hold it. ``type: cut_in``: change into the ego's lane over ``duration`` s
-    (SUMO's continuous lane change), keeping its speed.
+    YAML: exactly one of ``gap_below: m`` (the bumper gap from the ego's front to this
+    vehicle's rear, or with ``to: ID`` from this vehicle's front to vehicle ID's rear, is
+    below the value), ``ttc_below: s`` (the time to collision of the same pair) or
+    ``ego_position_above: m`` (the ego's front bumper is beyond x).
+    """
+
+    kind: str
+    value: float
+    to: str | None = None
+
+    KINDS: ClassVar[tuple[str, ...]] = ("gap_below", "ttc_below", "ego_position_above")
+
+    @classmethod
+    def from_yaml(cls, value: Any, where: Where) -> Trigger:
+        if not isinstance(value, Mapping):
+            raise where.error(f"must be a mapping with one of {', '.join(cls.KINDS)}, got "
+                              f"{_tname(value)}")
+        for key in value:
+            if key not in (*cls.KINDS, "to"):
+                raise where.child(str(key)).error(
+                    f"unknown key; allowed: {', '.join(cls.KINDS)}, to")
+        kinds = [k for k in cls.KINDS if k in value]
+        if len(kinds) != 1:
+            raise where.error(f"needs exactly one of {', '.join(cls.KINDS)}, got "
+                              f"{len(kinds)}")
+        kind = kinds[0]
+        v = value[kind]
+        positive = kind != "ego_position_above"
+        if not _is_number(v) or not math.isfinite(v) or (positive and v <= 0):
+            raise where.child(kind).error(f"must be a finite number{' > 0' if positive else ''}"
+                                          f", got {v!r}")
+        to = value.get("to")
+        if to is not None and (kind == "ego_position_above" or not isinstance(to, str)
+                               or not to):
+            raise where.child("to").error("a vehicle id, with gap_below or ttc_below only")
+        return cls(kind, float(v), to)
+
+    def to_yaml(self) -> Any:
+        return {self.kind: self.value, **({"to": self.to} if self.to is not None else {})}
+
+
+@dataclass(frozen=True)
+class Manoeuvre:
+    """One manoeuvre of a scripted vehicle (see :mod:`warnsim.script` for how it runs).
+
+    ``brake``: down at ``decel`` (m/s^2, magnitude) to ``target_speed`` (m/s, 0 allowed),
+    then hold it. ``accelerate``: up at ``accel`` to ``target_speed``. ``hold``: keep the
+    speed for ``duration`` s. ``stop``: brake at ``decel`` to a standstill and stay (nothing
+    can follow it). ``cut_in``: change into the ego's lane, ``cut_out``: change to lane
+    ``to_lane``, both over ``duration`` s (SUMO's continuous lane change), keeping the speed.
+    It begins at ``start`` (s), or when its ``trigger`` holds, or -- neither given -- as soon
+    as the previous manoeuvre has ended (the first: at t = 0).
     """
 
     type: str
-    start: float
+    start: float | None = None
     target_speed: float | None = None
     decel: float | None = None
     duration: float | None = None
+    accel: float | None = None
+    to_lane: int | None = None
+    trigger: Trigger | None = None
 
-    KEYS: ClassVar[dict[str, tuple[str, ...]]] = {"brake": ("target_speed", "decel"),
-                                                  "cut_in": ("duration",)}
+    KEYS: ClassVar[dict[str, tuple[str, ...]]] = {
+        "brake": ("target_speed", "decel"), "accelerate": ("target_speed", "accel"),
+        "hold": ("duration",), "stop": ("decel",), "cut_in": ("duration",),
+        "cut_out": ("duration", "to_lane")}
 
     @classmethod
     def from_yaml(cls, value: Any, where: Where) -> Manoeuvre:
@@ -97,41 +151,149 @@ class Manoeuvre:
         kind = value.get("type")
         if not isinstance(kind, str) or kind not in cls.KEYS:
             raise where.child("type").error(f"must be one of {sorted(cls.KEYS)}, got {kind!r}")
-        allowed = ("type", "start", *cls.KEYS[kind])
+        allowed = ("type", "start", "trigger", *cls.KEYS[kind])
         for key in value:
             if key not in allowed:
                 raise where.child(str(key)).error(
                     f"unknown key for type {kind!r}; allowed: {', '.join(allowed)}")
-        values: dict[str, float] = {}
-        for key in allowed[1:]:
+        if "start" in value and "trigger" in value:
+            raise where.child("trigger").error("give start (a time) or trigger, not both")
+        values: dict[str, Any] = {}
+        for key in ("start", *cls.KEYS[kind]):
             if key not in value:
+                if key == "start":
+                    continue
                 raise where.child(key).error(f"required for type {kind!r}")
             v = value[key]
+            if key == "to_lane":
+                if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+                    raise where.child(key).error(f"must be a lane index >= 0, got {v!r}")
+                values[key] = v
+                continue
             if not _is_number(v) or not math.isfinite(v) or v < 0:
                 raise where.child(key).error(f"must be a finite number >= 0, got {v!r}")
             values[key] = float(v)
-        if kind == "brake" and values["target_speed"] > MAX_SPEED:
+        if values.get("target_speed", 0.0) > MAX_SPEED:
             raise where.child("target_speed").error(f"must be <= {MAX_SPEED:g} m/s (the road's "
                                                     f"speed limit), got {values['target_speed']}")
-        if kind == "brake" and values["decel"] <= 0:
-            raise where.child("decel").error("must be > 0 m/s^2")
-        if kind == "cut_in" and values["duration"] <= 0:
-            raise where.child("duration").error("must be > 0 s")
+        for key, unit in (("decel", "m/s^2"), ("accel", "m/s^2"), ("duration", "s")):
+            if key in values and values[key] <= 0:
+                raise where.child(key).error(f"must be > 0 {unit}")
+        if "trigger" in value:
+            values["trigger"] = Trigger.from_yaml(value["trigger"], where.child("trigger"))
         return cls(kind, **values)
 
     def to_yaml(self) -> Any:
-        return {"type": self.type, "start": self.start,
-                **{k: getattr(self, k) for k in self.KEYS[self.type]}}
+        out: dict[str, Any] = {"type": self.type}
+        if self.start is not None:
+            out["start"] = self.start
+        if self.trigger is not None:
+            out["trigger"] = self.trigger.to_yaml()
+        return {**out, **{k: getattr(self, k) for k in self.KEYS[self.type]}}
+
+
+@dataclass(frozen=True)
+class Script:
+    """A scripted vehicle's manoeuvres, run in order. YAML: a list of manoeuvres, or one."""
+
+    manoeuvres: tuple[Manoeuvre, ...] = ()
+
+    @classmethod
+    def from_yaml(cls, value: Any, where: Where) -> Script:
+        if value is None:
+            return cls()
+        if isinstance(value, Mapping):
+            return cls((Manoeuvre.from_yaml(value, where),))
+        if not isinstance(value, list):
+            raise where.error(f"must be a list of manoeuvres, got {_tname(value)}")
+        out = tuple(Manoeuvre.from_yaml(m, where.child(str(i))) for i, m in enumerate(value))
+        for i, m in enumerate(out[:-1]):
+            if m.type == "stop":
+                raise where.child(str(i + 1)).error("nothing can follow a stop (it never ends)")
+        return cls(out)
+
+    def to_yaml(self) -> Any:
+        return [m.to_yaml() for m in self.manoeuvres]
+
+    @property
+    def first_start(self) -> float:
+        """When the first manoeuvre begins if that is a time (s), else 0."""
+        if not self.manoeuvres or self.manoeuvres[0].trigger is not None:
+            return 0.0
+        return self.manoeuvres[0].start or 0.0
+
+
+def _build_scripted(cls: Any, value: Any, where: Where) -> Any:
+    """Build a scripted vehicle's spec; ``manoeuvre:`` (one, errors named so) is the older
+    spelling of ``manoeuvres:``."""
+    if isinstance(value, Mapping) and "manoeuvre" in value:
+        if "manoeuvres" in value:
+            raise where.child("manoeuvre").error("give manoeuvre (one) or manoeuvres, not both")
+        script = Script.from_yaml(value["manoeuvre"], where.child("manoeuvre"))
+        rest = {k: v for k, v in value.items() if k != "manoeuvre"}
+        return dataclasses.replace(_build_dataclass(cls, rest, where), manoeuvres=script)
+    return _build_dataclass(cls, value, where)
 
 
 @dataclass(frozen=True)
 class DangerousSpec:
+    """The vehicle whose ``d_gap`` is swept, with its script (``manoeuvres``, or the older
+    single ``manoeuvre``)."""
+
     speed: float = _f(12.0, "initial speed, m/s", lo=0.0, hi=MAX_SPEED)
     lane: int = _f(0, "initial lane", lo=0)
-    d_gap: float = _f(13.5, "bumper gap to the ego when the manoeuvre starts, m", lo=0.0)
+    d_gap: float = _f(13.5, "bumper gap to the ego when its first manoeuvre starts if that "
+                            "has a start time, else at t = 0, m", lo=0.0)
     vtype: str = _f("car", "vehicle type id")
-    manoeuvre: Manoeuvre = field(default_factory=lambda: Manoeuvre("brake", 0.0, 8.0, 8.0),
-                                 metadata={"doc": "the scripted manoeuvre"})
+    manoeuvres: Script = field(
+        default_factory=lambda: Script((Manoeuvre("brake", 0.0, 8.0, 8.0),)),
+        metadata={"doc": "the scripted manoeuvres, run in order"})
+
+    @classmethod
+    def from_yaml(cls, value: Any, where: Where) -> DangerousSpec:
+        return _build_scripted(cls, value, where)
+
+    def to_yaml(self) -> Any:
+        return {f.name: to_plain(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+
+@dataclass(frozen=True)
+class ScriptedSpec:
+    """A further scripted vehicle (placed like a background vehicle, driven by its script
+    like the dangerous one)."""
+
+    id: str = _f("scripted", "vehicle id (unique)")
+    lane: int = _f(0, "initial lane", lo=0)
+    offset: float = _f(30.0, "front bumper x relative to the ego's at t = 0, m")
+    speed: float = _f(11.0, "initial speed, m/s", lo=0.0, hi=MAX_SPEED)
+    vtype: str = _f("car", "vehicle type id")
+    manoeuvres: Script = _f(Script(), "its manoeuvres, run in order")
+
+    @classmethod
+    def from_yaml(cls, value: Any, where: Where) -> ScriptedSpec:
+        return _build_scripted(cls, value, where)
+
+    def to_yaml(self) -> Any:
+        return {f.name: to_plain(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+
+@dataclass(frozen=True)
+class ScriptedVehicles:
+    """The list of further scripted vehicles."""
+
+    vehicles: tuple[ScriptedSpec, ...] = ()
+
+    @classmethod
+    def from_yaml(cls, value: Any, where: Where) -> ScriptedVehicles:
+        if value is None:
+            return cls()
+        if not isinstance(value, list):
+            raise where.error(f"must be a list of vehicles, got {_tname(value)}")
+        return cls(tuple(ScriptedSpec.from_yaml(item, where.child(str(i)))
+                         for i, item in enumerate(value)))
+
+    def to_yaml(self) -> Any:
+        return [v.to_yaml() for v in self.vehicles]
 
 
 @dataclass(frozen=True)
@@ -203,6 +365,7 @@ class Scenario:
     vehicle_types: VehicleTypes = _f(VehicleTypes(), "vehicle types by id")
     ego: EgoSpec = _f(EgoSpec(), "the ego vehicle")
     dangerous: DangerousSpec = _f(DangerousSpec(), "the active dangerous vehicle")
+    scripted: ScriptedVehicles = _f(ScriptedVehicles(), "further scripted vehicles")
     background: Background = _f(Background(), "background vehicles")
     base_dir: str = field(default="", compare=False, metadata={"doc": "internal",
                                                                "internal": True})
@@ -211,6 +374,8 @@ class Scenario:
         types = dict(self.vehicle_types.types)
         for path, vtype in [("ego.vtype", self.ego.vtype),
                             ("dangerous.vtype", self.dangerous.vtype),
+                            *[(f"scripted.{i}.vtype", v.vtype)
+                              for i, v in enumerate(self.scripted.vehicles)],
                             *[(f"background.{i}.vtype", b.vtype)
                               for i, b in enumerate(self.background.vehicles)]]:
             if vtype not in types:
@@ -222,13 +387,50 @@ class Scenario:
         if round(n) > MAX_STEPS:
             raise ConfigError("scenario", "duration", f"{self.duration} s of {self.step_length} "
                               f"s steps is {round(n)} steps; at most {MAX_STEPS} are allowed")
-        m = self.dangerous.manoeuvre
-        if m.start >= self.duration:
-            raise ConfigError("scenario", "dangerous.manoeuvre.start", f"must be before the end "
-                              f"of the episode ({self.duration} s), got {m.start}")
-        if m.type == "cut_in" and self.dangerous.lane == self.ego.lane:
-            raise ConfigError("scenario", "dangerous.lane", f"a cut_in starts in another lane "
-                              f"than the ego's (ego.lane = {self.ego.lane})")
+        ids = {"ego", "dangerous"}
+        named = [*((f"scripted.{i}.id", v.id) for i, v in enumerate(self.scripted.vehicles)),
+                 *((f"background.{i}.id", v.id) for i, v in enumerate(self.background.vehicles))]
+        for key, vid in named:
+            if vid in ids:
+                raise ConfigError("scenario", key, f"id {vid!r} is used twice or reserved "
+                                  "(ego, dangerous)")
+            ids.add(vid)
+        durations = set()
+        for key, lane, script in self.scripts():
+            for i, m in enumerate(script.manoeuvres):
+                at = f"{key}.manoeuvres.{i}"
+                if m.start is not None and m.start >= self.duration:
+                    raise ConfigError("scenario", f"{at}.start", f"must be before the end of "
+                                      f"the episode ({self.duration} s), got {m.start}")
+                if m.trigger is not None and m.trigger.to is not None \
+                        and m.trigger.to not in ids:
+                    raise ConfigError("scenario", f"{at}.trigger.to", f"no vehicle "
+                                      f"{m.trigger.to!r}; vehicles: {', '.join(sorted(ids))}")
+                if m.type in ("cut_in", "cut_out"):
+                    durations.add(m.duration)
+            changes = [m for m in script.manoeuvres if m.type in ("cut_in", "cut_out")]
+            if changes and changes[0].type == "cut_in" and lane == self.ego.lane:
+                raise ConfigError("scenario", f"{key}.lane", f"a cut_in starts in another lane "
+                                  f"than the ego's (ego.lane = {self.ego.lane})")
+        if len(durations) > 1:
+            raise ConfigError("scenario", "dangerous.manoeuvres", "every cut_in and cut_out of "
+                              "a scenario takes the same duration (SUMO's lanechange.duration "
+                              f"is one for all vehicles), got {sorted(durations)}")
+
+    def scripts(self) -> list[tuple[str, int, Script]]:
+        """(scenario key, initial lane, script) of every scripted vehicle, dangerous first."""
+        return [("dangerous", self.dangerous.lane, self.dangerous.manoeuvres),
+                *((f"scripted.{i}", v.lane, v.manoeuvres)
+                  for i, v in enumerate(self.scripted.vehicles))]
+
+    @property
+    def lane_change_duration(self) -> float | None:
+        """The duration of the scenario's lane changes (s), ``None`` when it has none."""
+        for _, _, script in self.scripts():
+            for m in script.manoeuvres:
+                if m.type in ("cut_in", "cut_out"):
+                    return m.duration
+        return None
 
     @property
     def sumocfg_path(self) -> Path:
@@ -279,11 +481,14 @@ def placements(sc: Scenario) -> list[Placement]:
     d = sc.dangerous
     d_t = sc.vehicle_types[d.vtype]
     d_front = (sc.ego.position + d.d_gap + d_t.length
-               - (d.speed - sc.ego.speed) * d.manoeuvre.start)
+               - (d.speed - sc.ego.speed) * d.manoeuvres.first_start)
     out = [Placement("ego", sc.ego.vtype, ego_t, sc.ego.lane, sc.ego.position, sc.ego.speed,
                      MAX_SPEED, "ego"),
            Placement("dangerous", d.vtype, d_t, d.lane, d_front, d.speed, MAX_SPEED,
                      "dangerous")]
+    for i, v in enumerate(sc.scripted.vehicles):
+        out.append(Placement(v.id, v.vtype, sc.vehicle_types[v.vtype], v.lane,
+                             sc.ego.position + v.offset, v.speed, MAX_SPEED, f"scripted.{i}"))
     for i, b in enumerate(sc.background.vehicles):
         out.append(Placement(b.id, b.vtype, sc.vehicle_types[b.vtype], b.lane,
                              sc.ego.position + b.offset, b.speed, b.desired_speed or b.speed,
@@ -323,6 +528,11 @@ def check_geometry(sc: Scenario, road: Road, source: str, gap_source: str | None
             raise fail(p, key, f"vehicle {p.vid!r} (front at x = {p.front:.2f} m) would run "
                        f"beyond the end of {where} ({road.length:g} m) {when}; the episode "
                        f"lasts {sc.duration:g} s")
+    for key, _, script in sc.scripts():
+        for i, m in enumerate(script.manoeuvres):
+            if m.type == "cut_out" and m.to_lane >= road.lanes:  # type: ignore[operator]
+                raise fail(None, f"{key}.manoeuvres.{i}.to_lane", f"lane {m.to_lane} does not "
+                           f"exist: {where} has {road.lanes} lane(s), 0 to {road.lanes - 1}")
     for i, p in enumerate(ps):
         for q in ps[:i]:
             if p.lane == q.lane and p.front - p.vtype.length < q.front \

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from warnsim.script import ScriptState, TriggerView
+
 EGO = "ego"
 DANGEROUS = "dangerous"
 """Vehicle ids of the ego and the scenario's active dangerous vehicle."""
@@ -41,6 +43,10 @@ class Scene:
     length: np.ndarray
     width: np.ndarray
     lane_ys: tuple[float, ...] = ()
+    scripts: tuple[tuple[str, ScriptState], ...] = ()
+    """Oracle-only: the scripted vehicles' :class:`~warnsim.script.ScriptState` at this
+    instant, for the ``oracle`` predictor that reads the scenario's script. No sensor gives
+    it: a causal predictor or a warning method must not read it."""
 
     def in_path(self) -> np.ndarray:
         """Mask of the others that overlap the ego's lane laterally and are ahead of it.
@@ -69,3 +75,32 @@ def time_to_collision(gap: float, v_ego: float, v_lead: float) -> float:
     if not math.isfinite(gap) or not closing > 0.0:
         return math.inf
     return max(gap, 0.0) / closing
+
+
+def trigger_view(scene: Scene) -> TriggerView:
+    """What a scripted manoeuvre's trigger sees on ``scene`` (see :class:`TriggerView`)."""
+    index = {vid: i for i, vid in enumerate(scene.ids)}
+    rear = scene.s - scene.length
+
+    def gap(vid: str, to: str | None) -> float:
+        i = index.get(vid)
+        if i is None:
+            return math.inf
+        if to is None:
+            return float(rear[i] - scene.ego_s) if scene.s[i] > scene.ego_s else math.inf
+        j = index.get(to)
+        if j is None or not scene.s[j] > scene.s[i]:
+            return math.inf
+        return float(rear[j] - scene.s[i])
+
+    def closing(vid: str, to: str | None) -> float:
+        i = index.get(vid)
+        if i is None:
+            return 0.0
+        if to is None:
+            return float(scene.ego_v - scene.v[i])
+        j = index.get(to)
+        return 0.0 if j is None else float(scene.v[i] - scene.v[j])
+
+    return TriggerView(gap=gap, closing=closing, ego_s=scene.ego_s)
+

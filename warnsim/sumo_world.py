@@ -33,7 +33,8 @@ import libsumo
 import numpy as np
 
 from warnsim.scenario import Placement, Scenario, VehicleType, placements
-from warnsim.scene import DANGEROUS, EGO, Scene
+from warnsim.scene import DANGEROUS, EGO, Scene, trigger_view
+from warnsim.script import ScriptRunner
 
 _VARS = (libsumo.constants.VAR_POSITION, libsumo.constants.VAR_SPEED,
          libsumo.constants.VAR_ACCELERATION, libsumo.constants.VAR_LANE_INDEX,
@@ -123,9 +124,9 @@ class SumoWorld:
                 "--collision.action", "warn", "--collision.mingap-factor", "0",
                 "--time-to-teleport", "-1", "--seed", str(self.seed),
                 "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true"]
-        m = self.sc.dangerous.manoeuvre
-        if m.type == "cut_in":
-            args += ["--lanechange.duration", repr(m.duration)]
+        duration = self.sc.lane_change_duration
+        if duration is not None:
+            args += ["--lanechange.duration", repr(duration)]
         return args + self.extra_args
 
     def reset(self) -> Scene:
@@ -146,9 +147,15 @@ class SumoWorld:
         if set(ids) != expected:
             raise SumoError(f"{self.sc.name}: SUMO inserted {sorted(ids)}, expected "
                             f"{sorted(expected)}")
+        sc = self.sc
+        self._runners = [ScriptRunner(DANGEROUS, sc.dangerous.manoeuvres.manoeuvres,
+                                      sc.dangerous.speed, sc.ego.lane, self.dt),
+                         *(ScriptRunner(v.id, v.manoeuvres.manoeuvres, v.speed, sc.ego.lane,
+                                        self.dt) for v in sc.scripted.vehicles)]
+        speed_controlled = {EGO, *(r.vid for r in self._runners)}
         for vid in ids:
             libsumo.vehicle.subscribe(vid, _VARS)
-            if vid in (EGO, DANGEROUS):
+            if vid in speed_controlled:
                 libsumo.vehicle.setSpeedMode(vid, 0)
             libsumo.vehicle.setLaneChangeMode(vid, 0)
         edge = libsumo.vehicle.getRoadID(EGO)
@@ -162,9 +169,8 @@ class SumoWorld:
         self._ego_len = types[EGO].length
         self.k = 0
         self.collisions = []
-        self._lane_change_sent = False
-        self._v_dangerous = self.sc.dangerous.speed
-        return self.scene()
+        self._scene = self.scene()
+        return self._scene
 
     def close(self) -> None:
         global _open_world
@@ -201,29 +207,30 @@ class SumoWorld:
                      ego_y=ego[pos][1], ego_lane=int(ego[lane]), ego_length=self._ego_len,
                      ego_lane_y=self._lane_y[int(ego[lane])], lane_width=self.sc.lane_width,
                      ids=self._ids, s=s, v=v, a=a, y=y, vy=vy, lane=ln.astype(int),
-                     length=self._len, width=self._wid, lane_ys=self._lane_ys)
+                     length=self._len, width=self._wid, lane_ys=self._lane_ys,
+                     scripts=tuple((r.vid, r.state) for r in self._runners))
 
-    def _script_dangerous(self) -> None:
-        m = self.sc.dangerous.manoeuvre
-        started = self.t >= m.start - 1e-9
-        if m.type == "brake":
-            if started:
-                self._v_dangerous = max(m.target_speed, self._v_dangerous - m.decel * self.dt)  # type: ignore[arg-type,operator]
-        elif started and not self._lane_change_sent:
-            libsumo.vehicle.changeLane(DANGEROUS, self.sc.ego.lane, self.sc.duration + 1.0)
-            self._lane_change_sent = True
-        libsumo.vehicle.setSpeed(DANGEROUS, self._v_dangerous)
+    def _script(self) -> None:
+        """Every scripted vehicle's command for the coming step, from the scene at its start."""
+        view = trigger_view(self._scene)
+        for r in self._runners:
+            cmd = r.step(self.t, view)
+            if cmd.lane_change is not None:
+                libsumo.vehicle.changeLane(r.vid, cmd.lane_change, self.sc.duration + 1.0)
+            libsumo.vehicle.setSpeed(r.vid, cmd.speed)
 
     def advance(self, ego_speed: float) -> Scene:
-        """Set the ego's speed for the coming step (m/s), step SUMO, return the new scene."""
+        """Set the ego's speed for the coming step (m/s), run the scripts, step SUMO, return
+        the new scene."""
         libsumo.vehicle.setSpeed(EGO, float(ego_speed))
-        self._script_dangerous()
+        self._script()
         libsumo.simulationStep()
         self.k += 1
         for c in libsumo.simulation.getCollisions():
             if EGO in (c.collider, c.victim):
                 self.collisions.append((c.collider, c.victim, c.type))
-        return self.scene()
+        self._scene = self.scene()
+        return self._scene
 
     @property
     def ego_collided(self) -> bool:

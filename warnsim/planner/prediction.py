@@ -5,10 +5,11 @@ that can be in the ego's path over the horizon, at the simulation step. The othe
 do not react to the ego's branch (the vehicles that could, the ones behind it, are never in
 its path), so one prediction serves every branch of a decision.
 
-- ``oracle`` (the paper's assumption of an accurate predictor): the dangerous vehicle follows
-  the scenario's own script exactly as SUMO executes it (brake profile, or the continuous
-  lane change at the lane-change rate); in-lane background vehicles follow SUMO's IDM with
-  their own vehicle type behind the nearest predicted vehicle ahead.
+- ``oracle`` (the paper's assumption of an accurate predictor): the scripted vehicles follow
+  the scenario's own script exactly as SUMO executes it (the same
+  :class:`~warnsim.script.ScriptRunner`, continuous lane changes at the lane-change rate);
+  in-lane background vehicles follow SUMO's IDM with their own vehicle type behind the
+  nearest predicted vehicle ahead.
 - ``constant_velocity``: every candidate keeps its speed and its lateral speed (lateral
   motion stops at the outermost lane centres).
 - ``constant_acceleration``: as above with the measured longitudinal acceleration, the speed
@@ -29,8 +30,7 @@ import numpy as np
 from warnsim.idm import idm_scalar
 from warnsim.scenario import Scenario
 from warnsim.scene import DANGEROUS, Scene
-
-TIME_EPS = 1e-9
+from warnsim.script import ScriptRunner, TriggerView
 
 
 @dataclass(frozen=True)
@@ -119,7 +119,15 @@ class ConstantAcceleration(ConstantVelocity):
 
 
 class Oracle(Predictor):
-    """The scenario's script for the dangerous vehicle, SUMO's IDM for the others."""
+    """The scenario's script for the scripted vehicles, SUMO's IDM for the others.
+
+    A scripted vehicle's future comes from a copy of its :class:`~warnsim.script.ScriptRunner`
+    in the state SUMO's has now (``Scene.scripts``), so time-started and chained manoeuvres
+    are predicted exactly; a trigger still to come (a gap, a TTC, the ego's position) is
+    evaluated with the ego at its current speed, and sees only the predicted candidates.
+    Lateral motion goes toward the lane of the last lane change begun, at SUMO's rate
+    (lane width over the lane-change duration).
+    """
 
     name = "oracle"
 
@@ -128,6 +136,23 @@ class Oracle(Predictor):
         types = {b.id: (scenario.vehicle_types[b.vtype], b.desired_speed or b.speed)
                  for b in scenario.background.vehicles}
         self._types = types
+        self._scripts = {DANGEROUS: scenario.dangerous.manoeuvres.manoeuvres,
+                         **{v.id: v.manoeuvres.manoeuvres for v in scenario.scripted.vehicles}}
+        duration = scenario.lane_change_duration
+        self._lat_rate = scenario.lane_width / duration if duration else 0.0
+
+    def _runners(self, scene: Scene, ids: list[str], dt: float) -> dict[int, ScriptRunner]:
+        """A runner per scripted candidate, in the state SUMO's has now (a fresh one where
+        the scene carries none, e.g. a synthetic scene), commanding its current speed."""
+        states = dict(scene.scripts)
+        out = {}
+        for j, vid in enumerate(ids):
+            if vid in self._scripts:
+                speed = float(scene.v[scene.ids.index(vid)])
+                r = ScriptRunner(vid, self._scripts[vid], speed, self.sc.ego.lane, dt,
+                                 states.get(vid))
+                out[j] = r.copy(speed=speed)
+        return out
 
     def _trajectories(self, scene, t, steps, dt, idx):  # type: ignore[no-untyped-def]
         n = len(idx)
@@ -136,25 +161,26 @@ class Oracle(Predictor):
         ids = [scene.ids[i] for i in idx]
         length = scene.length[idx]
         width = scene.width[idx]
-        m = self.sc.dangerous.manoeuvre
-        d = ids.index(DANGEROUS) if DANGEROUS in ids else -1
-        lat_rate = self.sc.lane_width / m.duration if m.type == "cut_in" else 0.0
+        runners = self._runners(scene, ids, dt)
+        target: dict[int, float | None] = {}
+        for j, r in runners.items():
+            lane = r.lateral_target()
+            target[j] = None if lane is None else self._lane_y(scene, lane)
         order = np.argsort(-front[0], kind="stable")
         for k in range(steps):
             tk = t + k * dt
-            started = tk >= m.start - TIME_EPS
+            view = _predicted_view(ids, front[k], length, v[k],
+                                   scene.ego_s + scene.ego_v * k * dt, scene.ego_v)
             y[k + 1] = y[k]
             for j in order:
-                if j == d:
-                    if m.type == "brake":
-                        v[k + 1, j] = max(m.target_speed, v[k, j] - m.decel * dt) if started \
-                            else v[k, j]
-                    else:
-                        v[k + 1, j] = v[k, j]
-                        if started:
-                            target = scene.ego_lane_y
-                            step = min(lat_rate * dt, abs(target - y[k, j]))
-                            y[k + 1, j] = y[k, j] + math.copysign(step, target - y[k, j])
+                if j in runners:
+                    cmd = runners[j].step(tk, view)
+                    v[k + 1, j] = cmd.speed
+                    if cmd.lane_change is not None:
+                        target[j] = self._lane_y(scene, cmd.lane_change)
+                    if target[j] is not None:
+                        step = min(self._lat_rate * dt, abs(target[j] - y[k, j]))
+                        y[k + 1, j] = y[k, j] + math.copysign(step, target[j] - y[k, j])
                 else:
                     vt, v0 = self._types.get(ids[j], (None, None))
                     gap, v_lead = math.inf, v[k, j]
@@ -173,6 +199,40 @@ class Oracle(Predictor):
                     v[k + 1, j] = max(0.0, v[k, j] + acc * dt)
                 front[k + 1, j] = front[k, j] + 0.5 * (v[k, j] + v[k + 1, j]) * dt
         return front, v, y
+
+    def _lane_y(self, scene: Scene, lane: int) -> float:
+        """The lateral position of a lane's centre (the ego's lane for a cut-in)."""
+        if lane == self.sc.ego.lane or lane >= len(scene.lane_ys):
+            return scene.ego_lane_y
+        return scene.lane_ys[lane]
+
+
+def _predicted_view(ids: list[str], front: np.ndarray, length: np.ndarray, v: np.ndarray,
+                    ego_s: float, ego_v: float) -> TriggerView:
+    """A trigger's view of one predicted step (candidates only; the ego at constant speed)."""
+    index = {vid: i for i, vid in enumerate(ids)}
+
+    def gap(vid: str, to: str | None) -> float:
+        i = index.get(vid)
+        if i is None:
+            return math.inf
+        if to is None:
+            return float(front[i] - length[i] - ego_s) if front[i] > ego_s else math.inf
+        j = index.get(to)
+        if j is None or not front[j] > front[i]:
+            return math.inf
+        return float(front[j] - length[j] - front[i])
+
+    def closing(vid: str, to: str | None) -> float:
+        i = index.get(vid)
+        if i is None:
+            return 0.0
+        if to is None:
+            return float(ego_v - v[i])
+        j = index.get(to)
+        return 0.0 if j is None else float(v[i] - v[j])
+
+    return TriggerView(gap=gap, closing=closing, ego_s=ego_s)
 
 
 def make_predictor(name: str, scenario: Scenario) -> Predictor:

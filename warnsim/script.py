@@ -1,0 +1,167 @@
+"""A scripted vehicle's manoeuvre sequence, executed step by step. Pure Python, no SUMO.
+
+The same :class:`ScriptRunner` drives the vehicle in SUMO (:mod:`warnsim.sumo_world` sets the
+speed it commands and sends its lane changes) and in the ``oracle`` predictor (which copies
+the runner's state at a decision and runs it forward), so that the oracle predicts exactly
+what SUMO executes.
+
+Semantics, per simulation step starting at ``t`` on the scene at ``t``:
+
+1. the running manoeuvre ends if its end condition holds (``brake``/``accelerate``: the
+   target speed is reached; ``hold``, ``cut_in``, ``cut_out``: ``duration`` has passed since
+   it began; ``stop`` never ends);
+2. the next manoeuvre begins if the previous one has ended and its own start condition
+   holds: ``start`` (a time, s), a ``trigger`` (a gap, a TTC or the ego's position), or
+   neither (at once: the previous manoeuvre's end, or t = 0 for the first);
+3. the running manoeuvre commands this step's speed (``brake``/``stop``: down at ``decel``,
+   ``accelerate``: up at ``accel``, others: unchanged) and, when it begins, a lane change.
+
+Before its first manoeuvre begins and after its last one ends, a vehicle keeps its speed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+TIME_EPS = 1e-9
+LANE_CHANGES = ("cut_in", "cut_out")
+
+
+class ManoeuvreLike(Protocol):
+    """What the runner reads of a :class:`warnsim.scenario.Manoeuvre`."""
+
+    type: str
+    start: float | None
+    target_speed: float | None
+    decel: float | None
+    duration: float | None
+    accel: float | None
+    to_lane: int | None
+    trigger: TriggerLike | None
+
+
+class TriggerLike(Protocol):
+    kind: str  # gap_below, ttc_below, ego_position_above
+    value: float
+    to: str | None
+
+
+@dataclass(frozen=True)
+class TriggerView:
+    """What a trigger may look at, at the start of a step.
+
+    ``gap(vid, to)``: bumper gap (m) from vehicle ``vid``'s front to vehicle ``to``'s rear
+    when ``to`` is ahead, or -- ``to`` is ``None`` -- from the ego's front to ``vid``'s rear;
+    ``closing(vid, to)``: the follower's speed minus the leader's of that pair (m/s);
+    ``ego_s``: the ego's front bumper position (m). A vehicle it cannot see gives ``inf``.
+    """
+
+    gap: Callable[[str, str | None], float]
+    closing: Callable[[str, str | None], float]
+    ego_s: float
+
+
+@dataclass(frozen=True)
+class ScriptState:
+    """Where a runner is: the manoeuvre index (``len`` when all are done), whether it is
+    running and since when, and the speed it commands (m/s)."""
+
+    index: int
+    running: bool
+    began: float
+    speed: float
+
+
+@dataclass(frozen=True)
+class Command:
+    """One step's command: the speed to set (m/s) and a lane to change to (or ``None``)."""
+
+    speed: float
+    lane_change: int | None
+
+
+def trigger_holds(trigger: TriggerLike, vid: str, view: TriggerView) -> bool:
+    if trigger.kind == "ego_position_above":
+        return view.ego_s > trigger.value
+    gap = view.gap(vid, trigger.to)
+    if not math.isfinite(gap):
+        return False
+    if trigger.kind == "gap_below":
+        return gap < trigger.value
+    closing = view.closing(vid, trigger.to)
+    return closing > 0.0 and max(gap, 0.0) / closing < trigger.value  # ttc_below
+
+
+class ScriptRunner:
+    """Runs one vehicle's manoeuvres; :meth:`step` is called once per simulation step."""
+
+    def __init__(self, vid: str, manoeuvres: Sequence[ManoeuvreLike], speed: float,
+                 ego_lane: int, dt: float, state: ScriptState | None = None) -> None:
+        self.vid = vid
+        self.manoeuvres = tuple(manoeuvres)
+        self.ego_lane = ego_lane
+        self.dt = dt
+        self.state = state or ScriptState(0, False, 0.0, float(speed))
+
+    def copy(self, speed: float | None = None) -> ScriptRunner:
+        """An independent runner in the same state (``speed`` replaces the commanded one)."""
+        state = self.state if speed is None else dataclasses.replace(self.state, speed=speed)
+        return ScriptRunner(self.vid, self.manoeuvres, state.speed, self.ego_lane, self.dt,
+                            state)
+
+    @property
+    def current(self) -> ManoeuvreLike | None:
+        i = self.state.index
+        return self.manoeuvres[i] if i < len(self.manoeuvres) else None
+
+    def _ended(self, m: ManoeuvreLike, t: float) -> bool:
+        s = self.state
+        if m.type in ("brake", "accelerate"):
+            return s.speed == m.target_speed
+        if m.type == "stop":
+            return False
+        return t >= s.began + float(m.duration) - TIME_EPS  # type: ignore[arg-type]
+
+    def _may_begin(self, m: ManoeuvreLike, t: float, view: TriggerView | None) -> bool:
+        if m.trigger is not None:
+            return view is not None and trigger_holds(m.trigger, self.vid, view)
+        return m.start is None or t >= m.start - TIME_EPS
+
+    def step(self, t: float, view: TriggerView | None) -> Command:
+        """Advance to the step starting at ``t`` and return its command."""
+        s = self.state
+        lane_change = None
+        m = self.current
+        if m is not None and s.running and self._ended(m, t):
+            s = self.state = ScriptState(s.index + 1, False, s.began, s.speed)
+            m = self.current
+        if m is not None and not s.running and self._may_begin(m, t, view):
+            s = self.state = ScriptState(s.index, True, t, s.speed)
+            if m.type == "cut_in":
+                lane_change = self.ego_lane
+            elif m.type == "cut_out":
+                lane_change = m.to_lane
+        if m is not None and s.running:
+            v = s.speed
+            if m.type == "brake":
+                v = max(float(m.target_speed), v - float(m.decel) * self.dt)  # type: ignore[arg-type]
+            elif m.type == "stop":
+                v = max(0.0, v - float(m.decel) * self.dt)  # type: ignore[arg-type]
+            elif m.type == "accelerate":
+                v = min(float(m.target_speed), v + float(m.accel) * self.dt)  # type: ignore[arg-type]
+            self.state = dataclasses.replace(s, speed=v)
+        return Command(self.state.speed, lane_change)
+
+    def lateral_target(self) -> int | None:
+        """The lane the running manoeuvre moves to (``None`` when it moves none)."""
+        m = self.current
+        if m is None or not self.state.running or m.type not in LANE_CHANGES:
+            return None
+        return self.ego_lane if m.type == "cut_in" else m.to_lane
+
+
+__all__ = ["Command", "ScriptRunner", "ScriptState", "TriggerView", "trigger_holds"]
