@@ -86,6 +86,37 @@ CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
      ("dangerous.manoeuvres.0.start", "before the end of the episode")),
     ("NaN in a manoeuvre", [*NONE, "--set", "scenario.dangerous.manoeuvre.decel=.nan"], 2,
      ("dangerous.manoeuvre.decel", "finite")),
+    # --- manoeuvre sequences and triggers
+    ("unknown manoeuvre", [*NONE, "--set", "scenario.dangerous.manoeuvre={type: swerve}"], 2,
+     ("dangerous.manoeuvre.type", "must be one of")),
+    ("start and trigger", [*NONE, "--set", "scenario.dangerous.manoeuvre={type: hold, "
+                                           "duration: 1, start: 0, trigger: {gap_below: 5}}"],
+     2, ("dangerous.manoeuvre.trigger", "not both")),
+    ("something after a stop", [*NONE, "--set", "scenario.dangerous.manoeuvre=[{type: stop, "
+                                                "decel: 3}, {type: hold, duration: 1}]"], 2,
+     ("dangerous.manoeuvre.1", "nothing can follow a stop")),
+    ("two trigger kinds", [*NONE, "--set", "scenario.dangerous.manoeuvre={type: hold, "
+                                           "duration: 1, trigger: {gap_below: 5, "
+                                           "ttc_below: 2}}"], 2,
+     ("dangerous.manoeuvre.trigger", "exactly one of")),
+    ("negative trigger", [*NONE, "--set", "scenario.dangerous.manoeuvre={type: hold, "
+                                          "duration: 1, trigger: {gap_below: -5}}"], 2,
+     ("trigger.gap_below", "> 0")),
+    ("trigger on a missing vehicle",
+     [*NONE, "--set", "scenario.dangerous.manoeuvre={type: hold, duration: 1, "
+                      "trigger: {gap_below: 5, to: ghost}}"], 2,
+     ("dangerous.manoeuvres.0.trigger.to", "no vehicle 'ghost'")),
+    ("cut_out to a missing lane",
+     [*NONE, "--set", "scenario.dangerous.manoeuvre={type: cut_out, to_lane: 3, duration: 2}"],
+     2, ("dangerous.manoeuvres.0.to_lane", "lane 3 does not exist")),
+    ("lane changes of two durations",
+     [*NONE, "--set", "scenario.dangerous.manoeuvre=[{type: cut_out, to_lane: 1, duration: 2}, "
+                      "{type: cut_in, duration: 3}]"], 2, ("same duration",)),
+    ("manoeuvre and manoeuvres", [*NONE, "--set", "scenario.dangerous.manoeuvres=[]"], 2,
+     ("dangerous.manoeuvre", "not both")),
+    ("scripted id taken",
+     [*NONE, "--set", "scenario.scripted=[{id: follower, lane: 1, offset: 90}]"], 2,
+     ("background.0.id", "used twice")),
     ("episode too long", [*NONE, "--set", "scenario.duration=100000"], 2,
      ("duration", "at most 100000")),
     ("lane width is not the network's", [*NONE, "--set", "scenario.lane_width=3.5"], 2,

@@ -168,7 +168,10 @@ SCENARIO_PATHS = [
     "dangerous.vtype", "dangerous.manoeuvre", "dangerous.manoeuvre.type",
     "dangerous.manoeuvre.start", "dangerous.manoeuvre.decel", "dangerous.manoeuvre.duration",
     "dangerous.manoeuvre.target_speed", "background", "background.0.offset",
-    "background.0.lane", "background.1.id", "background.0.desired_speed", "base_dir"]
+    "background.0.lane", "background.1.id", "background.0.desired_speed", "base_dir",
+    "dangerous.manoeuvres", "dangerous.manoeuvre.trigger", "dangerous.manoeuvre.trigger.to",
+    "dangerous.manoeuvre.trigger.gap_below", "dangerous.manoeuvre.to_lane", "scripted",
+    "scripted.0", "scripted.0.manoeuvres", "scripted.0.offset"]
 
 
 @property_test(600)
