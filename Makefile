@@ -3,7 +3,7 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup run test lint
+.PHONY: setup run test lint protocols
 
 setup: $(VENV)/.installed
 
@@ -18,6 +18,11 @@ $(VENV)/.installed: pyproject.toml
 run: setup
 	$(BIN)/warnsim sweep runners/paper.yaml --out results/paper --resume
 	$(BIN)/warnsim report results/paper
+
+# The protocol library (runners/protocols.yaml: 18 000 episodes) into results/protocols/.
+protocols: setup
+	$(BIN)/warnsim sweep runners/protocols.yaml --out results/protocols --resume
+	$(BIN)/warnsim report results/protocols
 
 lint: setup
 	$(BIN)/ruff check .

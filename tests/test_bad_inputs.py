@@ -186,6 +186,31 @@ CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
                                    "tcp://127.0.0.1:1", "--connect-timeout", "1"], 2,
      ("--scheduler", "tcp://127.0.0.1:1", "no Dask scheduler answered within 1 s")),
     ("sweep: zero workers", [*SWEEP[:-1], "0"], 2, ("--workers must be >= 1",)),
+    # --- protocol families
+    ("a family without its case", [*NONE[:1], "{FAM:}", *NONE[2:]], 2,
+     ("name a case as nuisance.yaml#CASE", "steady_following")),
+    ("an unknown case", [*NONE[:1], "{FAM:}#nope", *NONE[2:]], 2,
+     ("no case 'nope'; cases: steady_following",)),
+    ("a case of a plain scenario", [*NONE[:1], "{S}#nope", *NONE[2:]], 2,
+     ("is a scenario file, not a protocol family",)),
+    ("a case's kind", [*NONE[:1], "{FAM:kind: nuisance=>kind: boring}#steady_following",
+                       *NONE[2:]], 2, ("cases.steady_following.kind", "hazard, nuisance")),
+    ("a case's unknown key", [*NONE[:1], "{FAM:    kind: nuisance=>    knd: x}#steady_following",
+                              *NONE[2:]], 2, ("cases.steady_following.knd", "unknown key")),
+    ("a bad pass criterion",
+     [*NONE[:1], "{FAM:{no_warning: true, no_collision: true}=>{no_warnings: true}}"
+                 "#steady_following", *NONE[2:]], 2,
+     ("cases.steady_following.pass.no_warnings", "unknown key")),
+    ("a bad key in a case's set",
+     [*NONE[:1], "{FAM:dangerous.manoeuvres: [{type: brake=>dangerous.manoevres: [{type: brake}"
+                 "#lead_slowing_gently", *NONE[2:]], 2,
+     ("cases.lead_slowing_gently.set.dangerous.manoevres", "unknown key")),
+    ("a family without a source", [*NONE[:1], "{FAM:source: warnsim=>sourc: warnsim}#quiet",
+                                   *NONE[2:]], 2, ("sourc", "unknown key of a protocol family")),
+    ("experiment: an unknown case",
+     [*SWEEP[:1], "{EXP:../sumo_scenarios/hard_brake/scenario.yaml=>"
+                  "../sumo_scenarios/protocols/nuisance.yaml#nope}", *SWEEP[2:]], 2,
+     ("scenarios.0", "has no case 'nope'")),
     # --- reports
     ("report: no directory", ["report", "{OUT}/nothing"], 2, ("is not a directory",)),
     ("report: every episode failed", ["report", "{DIR:EMPTY}"], 2, ("has no episodes",)),
@@ -204,6 +229,18 @@ def _expand(arg: str, tmp: Path) -> str:
     afile = tmp / "afile.yaml"
     afile.write_text("a: [unclosed\n")
     text = text.replace("{FILE}", str(afile))
+    m = re.fullmatch(r"\{FAM:(.*)\}(#.*)?", text, flags=re.S)
+    if m:
+        fam = ROOT / "sumo_scenarios" / "protocols" / "nuisance.yaml"
+        body = fam.read_text().replace("sumocfg: protocols.sumocfg",
+                                       f"sumocfg: {fam.parent / 'protocols.sumocfg'}")
+        for pair in filter(None, m.group(1).split("|")):
+            old, new = pair.split("=>")
+            assert old in body, old
+            body = body.replace(old, new, 1)
+        path = tmp / "nuisance.yaml"
+        path.write_text(body)
+        return str(path) + (m.group(2) or "")
     m = re.fullmatch(r"\{EXP:(.*)\}", text, flags=re.S)
     if m:
         body = SMOKE.read_text()

@@ -107,6 +107,8 @@ def _cmd_report(ns: argparse.Namespace) -> int:
 
     res = report(ns.dir, with_figures=not ns.no_figures)
     print(f"report: {res['cells']} cells -> {ns.dir}/summary.csv, summary.md"
+          + (f", protocols.csv, protocols.md ({res['protocol_cells']} cells)"
+             if res["protocol_cells"] else "")
           + (f", {len(res['figures'])} figures" if res["figures"] else ""))
     return 0
 

@@ -42,6 +42,7 @@ EPISODE_COLUMNS = (
     "scenario", "method", "d_gap", "seed", "collided", "collision_time", "reward_traj",
     "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover", "min_gap", "min_ttc",
     "max_decel", "first_warning_time", "max_jerk", "min_thw", "max_drac", "belief_fallbacks",
+    "first_warning_ttc",
 )
 STEP_COLUMNS = ("t", "ego_s", "ego_v", "ego_a", "leader_id", "gap", "rel_speed", "ttc",
                 "true_mode", "warning")
@@ -107,7 +108,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     speeds: list[float] = []
     lead_speeds: list[float] = []
     accels: list[float] = []
-    first_warning = math.nan
+    first_warning = first_warning_ttc = math.nan
     collision_time = math.nan
 
     with SumoWorld(scenario, seed, extra_args=sumo_args) as world:
@@ -136,7 +137,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                     counts[warning] += 1
                     warning_cost += costs.of(warning.name)
                     if math.isnan(first_warning):
-                        first_warning = t
+                        first_warning, first_warning_ttc = t, ttc
             v = scene.ego_v
             a = driver.act(v, gap, v_lead)
             v_next = max(0.0, v + a * dt)
@@ -173,5 +174,6 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
         "max_decel": measures["max_decel"], "first_warning_time": first_warning,
         "max_jerk": measures["max_jerk"], "min_thw": measures["min_thw"],
         "max_drac": measures["max_drac"], "belief_fallbacks": belief.n_fallbacks,
+        "first_warning_ttc": first_warning_ttc,
     }
     return EpisodeResult(summary, steps, nominal.labels, decisions, wall_ms)

@@ -51,7 +51,7 @@ class EpisodeSpec:
     index: int
     scenario_path: str
     scenario: str
-    d_gap: float
+    d_gap: float | None  # None: the scenario's own
     method: str
     grid: tuple[tuple[str, Any], ...]
     replicate: int
@@ -65,7 +65,8 @@ class EpisodeSpec:
     @property
     def file_stem(self) -> str:
         digest = hashlib.sha256(self.key.encode()).hexdigest()[:10]
-        return f"{self.scenario}_{self.d_gap:g}_{self.method}_{self.replicate:04d}_{digest}"
+        gap = "own" if self.d_gap is None else f"{self.d_gap:g}"
+        return f"{self.scenario}_{gap}_{self.method}_{self.replicate:04d}_{digest}"
 
 
 @dataclass(frozen=True)
@@ -75,7 +76,7 @@ class Experiment:
     seed: int
     replicates: tuple[int, ...]
     scenarios: tuple[str, ...]
-    gaps: tuple[float, ...]
+    gaps: tuple[float | None, ...]  # (None,): every scenario at its own d_gap
     methods: tuple[str, ...]
     config: str | None
     fixed: tuple[tuple[str, Any], ...]
@@ -146,7 +147,8 @@ class Experiment:
             return os.path.relpath(path, Path(relative_to).resolve())
 
         return {"name": self.name, "seed": self.seed, "seed_list": list(self.replicates),
-                "scenarios": [rel(s) for s in self.scenarios], "gaps": list(self.gaps),
+                "scenarios": [rel(s) for s in self.scenarios],
+                "gaps": None if self.gaps == (None,) else list(self.gaps),
                 "methods": list(self.methods), "config": rel(self.config),
                 "set": dict(self.fixed),
                 "grid": {k: list(v) for k, v in self.grid}, "grid_drivers": self.grid_drivers,
@@ -161,9 +163,16 @@ def episode_seed(exp_seed: int, scenario: str, d_gap: float, grid: tuple, replic
 
 
 def scenario_name(path: str) -> str:
-    data = read_yaml(path)
-    return str(data.get("name", Path(path).parent.name)) if isinstance(data, dict) else \
-        Path(path).parent.name
+    """A scenario's name: its ``name``, or ``FAMILY.CASE`` for a protocol case."""
+    from warnsim.scenario import split_case
+
+    file, case = split_case(path)
+    data = read_yaml(file)
+    if not isinstance(data, dict):
+        return file.parent.name
+    if case is not None:
+        return f"{data.get('family', file.stem)}.{case}"
+    return str(data.get("name", file.parent.name))
 
 
 MAX_EPISODES = 10_000_000
@@ -198,6 +207,24 @@ def _check_paths(section: Mapping[Any, Any], where: str, source: str) -> None:
                               "planner.horizon (scenario.* for the scenario)")
 
 
+def _expand_scenario(base: Path, entry: str, key: str, source: str) -> list[str]:
+    """A ``scenarios`` entry as resolved scenario paths: a scenario file, one case of a
+    protocol family (``family.yaml#case``), or a whole family (each of its cases)."""
+    from warnsim.scenario import CASE_SEP, family_cases, split_case
+
+    file, case = split_case(entry)
+    sp = (base / file).resolve()
+    if not sp.is_file():
+        raise ConfigError(source, key, f"scenario file {sp} not found")
+    cases = family_cases(sp)
+    if case is not None:
+        if case not in cases:
+            raise ConfigError(source, key, f"{sp.name} has no case {case!r}" + (
+                f"; cases: {', '.join(cases)}" if cases else " (not a protocol family)"))
+        return [f"{sp}{CASE_SEP}{case}"]
+    return [f"{sp}{CASE_SEP}{c}" for c in cases] if cases else [str(sp)]
+
+
 def load_experiment(path: str | Path, seeds: int | None = None,
                     known_methods: Mapping[str, Any] | None = None) -> Experiment:
     """Load and check an experiment; ``seeds`` overrides the number of replicates."""
@@ -209,7 +236,7 @@ def load_experiment(path: str | Path, seeds: int | None = None,
     for key in data:
         if key not in _KEYS:
             raise ConfigError(src, str(key), f"unknown key; allowed: {', '.join(_KEYS)}")
-    for key in ("scenarios", "gaps", "methods"):
+    for key in ("scenarios", "methods"):
         if key not in data:
             raise ConfigError(src, key, "required")
     base = p.parent
@@ -218,22 +245,24 @@ def load_experiment(path: str | Path, seeds: int | None = None,
     for i, s in enumerate(_as_list(data["scenarios"], "scenarios", src)):
         if not isinstance(s, str) or not s:
             raise ConfigError(src, f"scenarios.{i}", f"must be a file path, got {_short(s)}")
-        sp = (base / s).resolve()
-        if not sp.is_file():
-            raise ConfigError(src, f"scenarios.{i}", f"scenario file {sp} not found")
-        name = scenario_name(str(sp))
-        if name in names:
-            raise ConfigError(src, f"scenarios.{i}", f"scenario name {name!r} is used twice "
-                              "(episodes are keyed by it)")
-        scenarios.append(str(sp))
-        names.append(name)
-    gaps = []
-    for i, g in enumerate(_as_list(data["gaps"], "gaps", src)):
-        if isinstance(g, bool) or not isinstance(g, (int, float)) or not math.isfinite(g) \
-                or g < 0:
-            raise ConfigError(src, f"gaps.{i}", f"must be a finite number >= 0 m, got {g!r}")
-        gaps.append(float(g))
-    _unique(gaps, "gaps", src, "gap")
+        for sp in _expand_scenario(base, s, f"scenarios.{i}", src):
+            name = scenario_name(sp)
+            if name in names:
+                raise ConfigError(src, f"scenarios.{i}", f"scenario name {name!r} is used "
+                                  "twice (episodes are keyed by it)")
+            scenarios.append(sp)
+            names.append(name)
+    gaps: list[float | None] = []
+    if data.get("gaps") is None:  # every scenario at its own d_gap
+        gaps = [None]
+    else:
+        for i, g in enumerate(_as_list(data["gaps"], "gaps", src)):
+            if isinstance(g, bool) or not isinstance(g, (int, float)) or not math.isfinite(g) \
+                    or g < 0:
+                raise ConfigError(src, f"gaps.{i}", f"must be a finite number >= 0 m, got "
+                                  f"{g!r}")
+            gaps.append(float(g))
+        _unique(gaps, "gaps", src, "gap")
     methods = []
     for i, m in enumerate(_as_list(data["methods"], "methods", src)):
         if not isinstance(m, str) or not m:

@@ -252,26 +252,28 @@ def figures(out: Path, summary: pd.DataFrame) -> list[Path]:
             mask &= (summary[k] == v).to_numpy()
         summary = summary[mask]
 
-    # reward against gap
-    scenarios = list(dict.fromkeys(summary.scenario))
-    fig, axes = plt.subplots(1, len(scenarios), figsize=(6 * len(scenarios), 4.2),
-                             squeeze=False)
-    for ax, sc in zip(axes[0], scenarios, strict=True):
-        block = summary[summary.scenario == sc]
-        for method, g in block.groupby("method", sort=False):
-            g = g.sort_values("d_gap")
-            ax.errorbar(g.d_gap, g.reward_mean, yerr=g.reward_std, marker="o", capsize=3,
-                        label=method)
-        ax.set_title(sc)
-        ax.set_xlabel("d_gap (m)")
-        ax.set_ylabel("mean reward_traj (± std)")
-        ax.grid(alpha=0.3)
-    axes[0][-1].legend(fontsize=8)
-    fig.tight_layout()
-    path = fig_dir / "reward_vs_gap.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    # reward against gap, for the scenarios swept over more than one gap
+    gaps = summary.groupby("scenario", sort=False).d_gap.nunique()
+    scenarios = [sc for sc in dict.fromkeys(summary.scenario) if gaps[sc] > 1]
+    if scenarios:
+        fig, axes = plt.subplots(1, len(scenarios), figsize=(6 * len(scenarios), 4.2),
+                                 squeeze=False)
+        for ax, sc in zip(axes[0], scenarios, strict=True):
+            block = summary[summary.scenario == sc]
+            for method, g in block.groupby("method", sort=False):
+                g = g.sort_values("d_gap")
+                ax.errorbar(g.d_gap, g.reward_mean, yerr=g.reward_std, marker="o", capsize=3,
+                            label=method)
+            ax.set_title(sc)
+            ax.set_xlabel("d_gap (m)")
+            ax.set_ylabel("mean reward_traj (± std)")
+            ax.grid(alpha=0.3)
+        axes[0][-1].legend(fontsize=8)
+        fig.tight_layout()
+        path = fig_dir / "reward_vs_gap.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
 
     if not exp_path.exists():
         return written
@@ -375,5 +377,9 @@ def report(out: str | os.PathLike, with_figures: bool = True) -> dict[str, Any]:
         w.writerows([fmt(v) for v in r] for r in summary.itertuples(index=False))
     title = f"warnsim report: {out.name}"
     (out / "summary.md").write_text(summary_markdown(summary, title))
+    from warnsim.protocols import protocol_report
+
+    protocols = protocol_report(out, episodes, grid_keys)
     figs = figures(out, summary) if with_figures else []
-    return {"cells": len(summary), "figures": [str(f) for f in figs]}
+    return {"cells": len(summary), "figures": [str(f) for f in figs],
+            "protocol_cells": 0 if protocols is None else len(protocols)}

@@ -219,7 +219,8 @@ def check_experiment(exp: Experiment) -> None:
                 key = f"{sc_path}|{yaml.safe_dump(sc_over, sort_keys=True)}"
                 if key not in scenarios:
                     base = load_scenario(sc_path, sc_over, sc_origins)
-                    scenarios[key] = [base.with_gap(g, source=f"{exp.path}: gaps.{i}")
+                    scenarios[key] = [base if g is None else
+                                      base.with_gap(g, source=f"{exp.path}: gaps.{i}")
                                       for i, g in enumerate(exp.gaps)]
                 ckey = yaml.safe_dump(cfg_over, sort_keys=True)
                 if ckey not in configs:

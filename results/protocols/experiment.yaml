@@ -1,0 +1,100 @@
+name: protocols
+seed: 2027
+seed_list:
+- 0
+- 1
+- 2
+- 3
+- 4
+- 5
+- 6
+- 7
+- 8
+- 9
+- 10
+- 11
+- 12
+- 13
+- 14
+- 15
+- 16
+- 17
+- 18
+- 19
+- 20
+- 21
+- 22
+- 23
+- 24
+- 25
+- 26
+- 27
+- 28
+- 29
+- 30
+- 31
+- 32
+- 33
+- 34
+- 35
+- 36
+- 37
+- 38
+- 39
+- 40
+- 41
+- 42
+- 43
+- 44
+- 45
+- 46
+- 47
+- 48
+- 49
+scenarios:
+- ../../sumo_scenarios/protocols/euro_ncap_ccr.yaml#ccrs_30
+- ../../sumo_scenarios/protocols/euro_ncap_ccr.yaml#ccrs_50
+- ../../sumo_scenarios/protocols/euro_ncap_ccr.yaml#ccrs_80
+- ../../sumo_scenarios/protocols/euro_ncap_ccr.yaml#ccrm_50
+- ../../sumo_scenarios/protocols/euro_ncap_ccr.yaml#ccrm_80
+- ../../sumo_scenarios/protocols/euro_ncap_ccr.yaml#ccrb_2_12
+- ../../sumo_scenarios/protocols/euro_ncap_ccr.yaml#ccrb_6_12
+- ../../sumo_scenarios/protocols/euro_ncap_ccr.yaml#ccrb_2_40
+- ../../sumo_scenarios/protocols/euro_ncap_ccr.yaml#ccrb_6_40
+- ../../sumo_scenarios/protocols/nhtsa_fcw.yaml#lvs
+- ../../sumo_scenarios/protocols/nhtsa_fcw.yaml#lvd
+- ../../sumo_scenarios/protocols/nhtsa_fcw.yaml#lvm
+- ../../sumo_scenarios/protocols/un_r157.yaml#deceleration
+- ../../sumo_scenarios/protocols/un_r157.yaml#cut_in
+- ../../sumo_scenarios/protocols/un_r157.yaml#cut_out
+- ../../sumo_scenarios/protocols/nuisance.yaml#steady_following
+- ../../sumo_scenarios/protocols/nuisance.yaml#lead_slowing_gently
+- ../../sumo_scenarios/protocols/nuisance.yaml#lead_accelerating_away
+- ../../sumo_scenarios/protocols/nuisance.yaml#passing_adjacent
+- ../../sumo_scenarios/protocols/nuisance.yaml#cut_in_far_ahead
+gaps: null
+methods:
+- none
+- mdp
+- pomdp
+- pomdp_delay
+- mdp_true
+- ttc
+- rule
+- ttc_reissue
+- rule_reissue
+config: null
+set:
+  estimator.initial_belief:
+    blind: 0.99
+    safe: 0.01
+grid:
+  planner.predictor:
+  - oracle
+  - constant_velocity
+grid_drivers: same
+method_set:
+  pomdp_delay:
+    planner.takeover_cost: -10000.0
+    planner.discount: 1.0
+    planner.horizon: 16

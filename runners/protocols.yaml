@@ -1,0 +1,22 @@
+# The protocol library (sumo_scenarios/protocols/): Euro NCAP CCR, NHTSA FCW, UN R157 and
+# nuisance cases, every method, each with the script-reading oracle predictor (the paper's
+# assumption, an upper bound) and with the causal constant-velocity one. 50 drivers per case,
+# method and predictor. The drivers are the paper experiment's population (every driver starts
+# BLIND; the estimator's prior is the population's) and pomdp_delay has its own planner
+# settings, as in runners/paper.yaml. `warnsim report` writes protocols.csv / protocols.md.
+name: protocols
+description: standard test protocols with pass criteria, every method, two predictors
+seed: 2027
+seeds: 50
+scenarios:
+  - ../sumo_scenarios/protocols/euro_ncap_ccr.yaml
+  - ../sumo_scenarios/protocols/nhtsa_fcw.yaml
+  - ../sumo_scenarios/protocols/un_r157.yaml
+  - ../sumo_scenarios/protocols/nuisance.yaml
+methods: [none, mdp, pomdp, pomdp_delay, mdp_true, ttc, rule, ttc_reissue, rule_reissue]
+set:
+  estimator.initial_belief: {blind: 0.99, safe: 0.01}
+method_set:
+  pomdp_delay: {planner.takeover_cost: -1.0e+4, planner.discount: 1.0, planner.horizon: 16}
+grid:
+  planner.predictor: [oracle, constant_velocity]
