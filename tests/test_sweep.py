@@ -253,3 +253,18 @@ def test_grid_drivers_same_or_independent(tmp_path: Path) -> None:
 def _write(path: Path, text: str) -> Path:
     path.write_text(text)
     return path
+
+
+def test_the_committed_reference_run_is_reproduced_row_for_row() -> None:
+    """Today's scenario files and the paper's experiment give the committed bytes: the first
+    driver of every cell of results/paper/episodes.csv, re-run now."""
+    exp = load_experiment(ROOT / "runners" / "paper.yaml", known_methods=METHODS)
+    specs = [s for s in exp.episodes() if s.replicate == 0]
+    assert len(specs) == 48  # 2 scenarios x 3 gaps x 8 methods
+    done, failed = warnsim.sweep.run_chunk(exp, specs, None)
+    assert not failed
+    lines = (ROOT / "results" / "paper" / "episodes.csv").read_text().splitlines()
+    assert lines[0].split(",") == warnsim.sweep.episode_columns(exp)
+    committed = {i: lines[1 + s.index] for i, s in enumerate(specs)}
+    for i, (_, cells) in enumerate(done):
+        assert ",".join(cells) == committed[i], specs[i].key
