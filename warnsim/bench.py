@@ -74,11 +74,15 @@ def planner_scene(t_probe: float = 1.0, d_gap: float = 13.5):
     from warnsim.scenario import load_scenario
     from warnsim.warning import WarningLevel
 
-    captured: dict[str, Any] = {}
+    captured: dict[str, Any] = {"scenes": []}
 
     class Probe(Schedule):
+        def observe(self, scene):  # type: ignore[no-untyped-def]
+            if "obs" not in captured:
+                captured["scenes"].append(scene)
+
         def decide(self, obs, belief):  # type: ignore[no-untyped-def]
-            if abs(obs.t - t_probe) < 1e-9 and not captured:
+            if abs(obs.t - t_probe) < 1e-9 and "obs" not in captured:
                 import copy
 
                 captured.update(obs=obs, belief=copy.deepcopy(belief), ctx=self._ctx)
@@ -92,23 +96,36 @@ def planner_scene(t_probe: float = 1.0, d_gap: float = 13.5):
     cfg = load_config()
     run_episode(sc, cfg, Probe([(0.0, WarningLevel.voice), (0.5, WarningLevel.alarm)]),
                 seed=1, record_steps=False)
-    return captured["obs"], captured["belief"], captured["ctx"]
+    return captured["obs"], captured["belief"], captured["ctx"], captured["scenes"]
 
 
 def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
     """Wall time of one decision of each searcher on the hard_brake scene at t = 1.0 s
     (prediction included), and the plain reference's time for the same MDP tree."""
+    import dataclasses
     import importlib.util
 
+    from warnsim.config import Predictor
     from warnsim.methods import make_method
 
-    obs, belief, ctx = planner_scene()
+    obs, belief, ctx, scenes = planner_scene()
     out: dict[str, Any] = {"calls": n, "horizon": ctx.cfg.planner.horizon,
                            "belief_modes_above_floor": int(
                                (belief.belief >= ctx.cfg.planner.belief_floor).sum())}
-    for name in ("mdp", "pomdp", "pomdp_delay"):
+    causal_cfg = dataclasses.replace(ctx.cfg, planner=dataclasses.replace(
+        ctx.cfg.planner, predictor=Predictor.causal))
+    causal_ctx = dataclasses.replace(ctx, cfg=causal_cfg)
+    for name, label, c in (("mdp", "mdp", ctx), ("pomdp", "pomdp", ctx),
+                           ("pomdp_delay", "pomdp_delay", ctx),
+                           ("pomdp", "pomdp_causal", causal_ctx),
+                           ("pomdp_delay", "pomdp_delay_causal", causal_ctx)):
         method = make_method(name)
-        method.reset(ctx)
+        method.reset(c)
+        for scene in scenes:  # the causal predictor's sensor stream up to the decision
+            method.observe(scene)
+        if label.endswith("causal"):
+            out[f"{label}_worlds"] = len(method.predictor.worlds(  # type: ignore[attr-defined]
+                obs.scene, obs.t, method.search.n_steps, method.search.dt))  # type: ignore[attr-defined]
         for _ in range(warmup):
             method.decide(obs, belief)
         times = []
@@ -117,9 +134,9 @@ def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
             method.decide(obs, belief)
             times.append(time.perf_counter() - t0)
         a = np.asarray(times) * 1e3
-        out[f"{name}_p50_ms"] = float(np.median(a))
-        out[f"{name}_p99_ms"] = float(np.percentile(a, 99))
-        out[f"{name}_choice"] = method.decide(obs, belief).name
+        out[f"{label}_p50_ms"] = float(np.median(a))
+        out[f"{label}_p99_ms"] = float(np.percentile(a, 99))
+        out[f"{label}_choice"] = method.decide(obs, belief).name
     spec = importlib.util.spec_from_file_location("reference_search",
                                                   ROOT / "tests" / "reference_search.py")
     mod = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
@@ -194,16 +211,21 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
     if what == "planner":
         res = bench_planner(n or 1000)
         keys = ("mdp_p50_ms", "mdp_p99_ms", "pomdp_p50_ms", "pomdp_p99_ms",
-                "pomdp_delay_p50_ms", "pomdp_delay_p99_ms", "speedup_vs_reference")
+                "pomdp_delay_p50_ms", "pomdp_delay_p99_ms", "pomdp_causal_p50_ms",
+                "pomdp_causal_p99_ms", "pomdp_delay_causal_p50_ms",
+                "pomdp_delay_causal_p99_ms", "speedup_vs_reference")
         if as_json:
             print(json.dumps({k: res[k] for k in keys}))
         else:
             print(f"warnsim bench planner: hard_brake 13.5 m at t = 1.0 s, horizon "
                   f"{res['horizon']}, {res['calls']} decisions each after warm-up, "
                   f"{res['belief_modes_above_floor']} modes above the belief floor")
-            for name in ("mdp", "pomdp", "pomdp_delay"):
-                print(f"  {name:12s} p50 {res[name + '_p50_ms']:.3f} ms  p99 "
-                      f"{res[name + '_p99_ms']:.3f} ms  (chooses {res[name + '_choice']})")
+            for name in ("mdp", "pomdp", "pomdp_delay", "pomdp_causal", "pomdp_delay_causal"):
+                worlds = (f", {res[name + '_worlds']} predicted worlds"
+                          if name + "_worlds" in res else "")
+                print(f"  {name:18s} p50 {res[name + '_p50_ms']:.3f} ms  p99 "
+                      f"{res[name + '_p99_ms']:.3f} ms  (chooses {res[name + '_choice']}"
+                      f"{worlds})")
             print(f"  reference (plain loops, mdp tree) p50 {res['reference_p50_ms']:.2f} ms: "
                   f"fast mdp is {res['speedup_vs_reference']:.0f}x faster")
         return 0

@@ -375,6 +375,7 @@ class Predictor(StrEnum):
     """Planner's prediction model ``g`` of the other vehicles."""
 
     oracle = "oracle"
+    causal = "causal"
     constant_velocity = "constant_velocity"
     constant_acceleration = "constant_acceleration"
 
@@ -491,6 +492,45 @@ class PlannerParams:
 
 
 @dataclass(frozen=True)
+class HypothesisPriors:
+    """Prior weight of each hypothesis of the causal predictor (sums to 1)."""
+
+    decay: float = _f(0.6, "the acceleration decays with causal.accel_tau", lo=0.0, hi=1.0)
+    constant_speed: float = _f(0.38, "the vehicle keeps its speed", lo=0.0, hi=1.0)
+    emergency_brake: float = _f(0.02, "it brakes at causal.emergency_decel to a stop; the knob "
+                                      "that trades nuisance warnings for safety (below "
+                                      "planner.belief_floor it is planned for only once the "
+                                      "vehicle's deceleration makes it likely)", lo=0.0,
+                                hi=1.0)
+
+    def __post_init__(self) -> None:
+        total = self.decay + self.constant_speed + self.emergency_brake
+        if abs(total - 1.0) > PROB_TOL:
+            raise ConfigError("config", "", f"priors must sum to 1 (tolerance {PROB_TOL:g}), "
+                              f"sum to {total!r}")
+
+
+@dataclass(frozen=True)
+class CausalParams:
+    """The causal multi-hypothesis predictor (``planner.predictor: causal``)."""
+
+    priors: HypothesisPriors = _f(HypothesisPriors(), "prior weight of each hypothesis")
+    accel_tau: float = _f(1.5, "decay time constant of a vehicle's acceleration, s (openpilot "
+                               "radard _LEAD_ACCEL_TAU)", lo=0.0, lo_open=True)
+    emergency_decel: float = _f(6.0, "deceleration of the emergency-brake hypothesis, m/s^2 "
+                                     "(Euro NCAP CCRb's hard brake)", lo=0.0, lo_open=True)
+    accel_sigma: float = _f(0.5, "std of a hypothesis's one-step acceleration prediction in "
+                                 "its weight update, m/s^2", lo=0.0, lo_open=True)
+    switch: float = _f(0.02, "share of the prior mixed into the weights every step, so a "
+                             "hypothesis can come back", lo=0.0, hi=1.0)
+    jerk_sigma: float = _f(10.0, "process noise of the speed/acceleration filter (white "
+                                 "jerk), m/s^3", lo=0.0, lo_open=True)
+    speed_sigma: float = _f(0.05, "speed measurement noise the filter assumes, m/s (radar "
+                                  "range rate is of the order of 0.1 m/s)", lo=0.0,
+                            lo_open=True)
+
+
+@dataclass(frozen=True)
 class TtcLevels:
     """TTC threshold (s) under which each warning level fires."""
 
@@ -533,6 +573,7 @@ class Config:
     reward: RewardParams = _f(RewardParams(), "rewards")
     estimator: EstimatorParams = _f(EstimatorParams(), "Bayesian filter")
     planner: PlannerParams = _f(PlannerParams(), "warning searcher")
+    causal: CausalParams = _f(CausalParams(), "the causal predictor")
     baselines: BaselineParams = _f(BaselineParams(), "TTC and rule-based baselines")
 
     def __post_init__(self) -> None:

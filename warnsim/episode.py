@@ -120,6 +120,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             gaps.append(gap)
             speeds.append(scene.ego_v)
             lead_speeds.append(v_lead)
+            method.observe(scene)
             warning = WarningLevel.none
             decided = k % every == 0
             if decided:

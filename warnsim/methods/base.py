@@ -60,6 +60,10 @@ class WarningMethod(ABC):
     def reset(self, ctx: EpisodeContext) -> None:  # noqa: B027 - optional hook
         """Called once before an episode's first decision."""
 
+    def observe(self, scene: Scene) -> None:  # noqa: B027 - optional hook
+        """The scene at the start of every simulation step, decision or not, in order: the
+        sensor stream a causal predictor filters."""
+
     @abstractmethod
     def decide(self, obs: Observation, belief: BeliefFilter) -> WarningLevel:
         """The warning to issue now (``WarningLevel.none`` for none)."""

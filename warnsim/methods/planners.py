@@ -13,10 +13,12 @@ from warnsim.driver import DriverModel, seconds_to_steps
 from warnsim.estimator import BeliefFilter
 from warnsim.methods.base import EpisodeContext, Observation, WarningMethod
 from warnsim.modes import BLIND, Kind, Mode, ModeSpace
+from warnsim.planner.causal import HYPOTHESES, CausalSettings
 from warnsim.planner.delay import DelayAwareSearch, check_delay_lag
-from warnsim.planner.prediction import Predictor, make_predictor
+from warnsim.planner.prediction import Prediction, Predictor, make_predictor
 from warnsim.planner.search import TreeSearch
 from warnsim.scenario import Scenario
+from warnsim.scene import Scene
 from warnsim.transition import TransitionModel
 from warnsim.warning import WARNINGS, WarningLevel
 
@@ -31,6 +33,15 @@ def tree_search(cfg: Config, model: DriverModel, every: int) -> TreeSearch:
     return TreeSearch(cfg, model, space, TransitionModel.cached(cfg.transition, space), every)
 
 
+def causal_settings(cfg: Config) -> CausalSettings:
+    """The causal predictor's settings from the configuration."""
+    c = cfg.causal
+    return CausalSettings(priors=tuple(getattr(c.priors, h) for h in HYPOTHESES),
+                          accel_tau=c.accel_tau, emergency_decel=c.emergency_decel,
+                          accel_sigma=c.accel_sigma, switch=c.switch, jerk_sigma=c.jerk_sigma,
+                          speed_sigma=c.speed_sigma, floor=cfg.planner.belief_floor)
+
+
 def _fmt_roots(labels: list[str], weights: np.ndarray) -> str:
     return ";".join(f"{label}:{w:.6g}" for label, w in zip(labels, weights, strict=True))
 
@@ -41,22 +52,36 @@ class PlannerMethod(WarningMethod):
     def reset(self, ctx: EpisodeContext) -> None:
         self.search = tree_search(ctx.cfg, ctx.model, ctx.decision_steps)
         self.space = self.search.space
-        self.predictor: Predictor = make_predictor(ctx.cfg.planner.predictor.value,
-                                                   ctx.scenario)
+        self.predictor: Predictor = make_predictor(
+            ctx.cfg.planner.predictor.value, ctx.scenario, causal_settings(ctx.cfg),
+            ctx.step_length)
         self.cfg = ctx.cfg
         self._log: dict[str, Any] | None = None
+
+    def observe(self, scene: Scene) -> None:
+        self.predictor.update(scene)
 
     def roots(self, obs: Observation, belief: BeliefFilter) -> tuple[list[int], np.ndarray]:
         raise NotImplementedError
 
+    def worlds(self, obs: Observation) -> list[tuple[float, Prediction]]:
+        """The predictor's weighted predictions, the heaviest first."""
+        out = self.predictor.worlds(obs.scene, obs.t, self.search.n_steps, self.search.dt)
+        return sorted(out, key=lambda wp: -wp[0])
+
     def q_values(self, obs: Observation, belief: BeliefFilter
                  ) -> tuple[np.ndarray, list[str], np.ndarray, str]:
-        """(Q per warning, root labels, root weights, the most likely root's spine plan)."""
-        pred = self.predictor.predict(obs.scene, obs.t, self.search.n_steps, self.search.dt)
+        """(Q per warning, root labels, root weights, the most likely root's spine plan in the
+        most likely world). Q is averaged over the predictor's worlds by their weights."""
         roots, weights = self.roots(obs, belief)
-        q, seq = self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots)
-        plan = " ".join(WARNINGS[i] for i in seq[int(np.argmax(weights))])
-        return weights @ q / weights.sum(), self._labels(roots), weights, plan
+        q_sum = np.zeros(len(WARNINGS))
+        plan = ""
+        for i, (w, pred) in enumerate(self.worlds(obs)):
+            q, seq = self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots)
+            q_sum += w * (weights @ q / weights.sum())
+            if i == 0:
+                plan = " ".join(WARNINGS[j] for j in seq[int(np.argmax(weights))])
+        return q_sum, self._labels(roots), weights, plan
 
     def _labels(self, roots: list[int]) -> list[str]:
         return [self.space.modes[r].label for r in roots]
@@ -67,6 +92,9 @@ class PlannerMethod(WarningMethod):
         self._log = {"roots": _fmt_roots(labels, weights),
                      **{f"q_{w}": float(v) for w, v in zip(WARNINGS, q, strict=True)},
                      "plan": plan}
+        hypotheses = self.predictor.describe()
+        if hypotheses:
+            self._log["hypotheses"] = hypotheses
         return chosen
 
     def last_decision(self) -> dict[str, Any] | None:
@@ -145,8 +173,18 @@ class DelayAwarePOMDP(ApproximatePOMDP):
 
     def q_values(self, obs: Observation, belief: BeliefFilter
                  ) -> tuple[np.ndarray, list[str], np.ndarray, str]:
+        worlds = self.worlds(obs)
+        out = [self._q_world(obs, belief, pred) for _, pred in worlds]
+        if any(o is None for o in out):  # nothing above the floor: the most likely mode
+            return super().q_values(obs, belief)
+        q = sum(w * o[0] for (w, _), o in zip(worlds, out, strict=True))
+        _, labels, weights, plan = out[0]
+        return q, labels, weights, plan
+
+    def _q_world(self, obs: Observation, belief: BeliefFilter, pred: Prediction
+                 ) -> tuple[np.ndarray, list[str], np.ndarray, str] | None:
+        """pomdp_delay's Q in one predicted world (``None``: no belief above the floor)."""
         floor = self.cfg.planner.belief_floor
-        pred = self.predictor.predict(obs.scene, obs.t, self.search.n_steps, self.search.dt)
         b = belief.belief
         observed = np.where(self.delay.u_mask, 0.0, b - belief.just_expired)
         roots = [int(i) for i in np.flatnonzero(observed >= floor)]
@@ -160,8 +198,8 @@ class DelayAwarePOMDP(ApproximatePOMDP):
         q_u, mass_u, plans = self.delay.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, b,
                                                  belief.just_expired, floor)
         total = float(weights.sum()) + mass_u
-        if total <= 0.0:  # nothing above the floor: fall back to the most likely mode
-            return super().q_values(obs, belief)
+        if total <= 0.0:
+            return None
         labels = [*self._labels(roots), "UNOBSERVED"]
         q = (q + q_u) / total
         # the plan: the optimal spine sequence that starts with the chosen warning

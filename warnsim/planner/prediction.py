@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +32,9 @@ from warnsim.idm import idm_scalar
 from warnsim.scenario import Scenario
 from warnsim.scene import DANGEROUS, Scene
 from warnsim.script import ScriptRunner, TriggerView
+
+if TYPE_CHECKING:
+    from warnsim.planner.causal import CausalSettings
 
 
 @dataclass(frozen=True)
@@ -77,6 +81,19 @@ class Predictor:
     """Base: chooses candidates and packs the arrays; subclasses move the vehicles."""
 
     name = "base"
+
+    def update(self, scene: Scene) -> None:
+        """The scene at every simulation step, in order (a causal predictor's sensor stream);
+        the others predict from the scene of the decision alone."""
+
+    def worlds(self, scene: Scene, t: float, steps: int, dt: float
+               ) -> list[tuple[float, Prediction]]:
+        """Weighted predictions whose weights sum to 1 (one here)."""
+        return [(1.0, self.predict(scene, t, steps, dt))]
+
+    def describe(self) -> str:
+        """What the predictor believes now, for ``decisions.csv`` (empty: nothing to say)."""
+        return ""
 
     def predict(self, scene: Scene, t: float, steps: int, dt: float) -> Prediction:
         ahead = np.flatnonzero(scene.s > scene.ego_s)
@@ -235,12 +252,20 @@ def _predicted_view(ids: list[str], front: np.ndarray, length: np.ndarray, v: np
     return TriggerView(gap=gap, closing=closing, ego_s=ego_s)
 
 
-def make_predictor(name: str, scenario: Scenario) -> Predictor:
+def make_predictor(name: str, scenario: Scenario, causal: CausalSettings | None = None,
+                   step_length: float = 0.1) -> Predictor:
+    """A predictor by name; only the ``oracle`` is handed the scenario."""
+    if name == "causal":
+        from warnsim.planner.causal import CausalPredictor
+
+        if causal is None:
+            raise ValueError("the causal predictor needs its settings (causal.*)")
+        return CausalPredictor(causal, step_length)
     if name == "oracle":
         return Oracle(scenario)
     if name == "constant_velocity":
         return ConstantVelocity()
     if name == "constant_acceleration":
         return ConstantAcceleration()
-    raise ValueError(f"unknown predictor {name!r}; allowed: oracle, constant_velocity, "
-                     "constant_acceleration")
+    raise ValueError(f"unknown predictor {name!r}; allowed: oracle, causal, "
+                     "constant_velocity, constant_acceleration")

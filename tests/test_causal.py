@@ -1,0 +1,149 @@
+"""The causal predictor: its filter, its hypotheses and their weights against real SUMO
+tracks, and that it cannot read the script."""
+
+from __future__ import annotations
+
+import dataclasses
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+from warnsim.config import load_config
+from warnsim.episode import run_episode
+from warnsim.methods import make_method
+from warnsim.methods.planners import causal_settings
+from warnsim.planner.causal import HYPOTHESES, CausalPredictor, kf_step
+from warnsim.scenario import Scenario, load_scenario
+from warnsim.scene import Scene
+from warnsim.sumo_world import SumoWorld
+
+ROOT = Path(__file__).resolve().parents[1]
+HARD_BRAKE = ROOT / "sumo_scenarios" / "hard_brake" / "scenario.yaml"
+WORK = Path(tempfile.mkdtemp(prefix="warnsim-causal-"))
+for _f in HARD_BRAKE.parent.iterdir():
+    (WORK / _f.name).write_bytes(_f.read_bytes())
+DT = 0.1
+CFG = load_config(overrides={"planner.predictor": "causal"})
+
+
+def lead(manoeuvres: list[dict[str, Any]], speed: float = 12.0, gap: float = 40.0
+         ) -> Scenario:
+    data = yaml.safe_load(HARD_BRAKE.read_text())
+    del data["dangerous"]["manoeuvre"]
+    data["dangerous"].update(manoeuvres=manoeuvres, speed=speed, d_gap=gap)
+    data["background"] = []
+    path = WORK / "s.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return load_scenario(path)
+
+
+def scenes(sc: Scenario, seconds: float = 6.0) -> list[Scene]:
+    out = []
+    with SumoWorld(sc, seed=0) as world:
+        scene = world.reset()
+        for _ in range(round(seconds / DT)):
+            out.append(scene)
+            scene = world.advance(sc.ego.speed)
+    return out
+
+
+def test_the_filter_recovers_a_known_acceleration_from_noisy_speeds() -> None:
+    """The lead brakes at 3 m/s^2 from t = 1 s; its SUMO speeds with 0.1 m/s noise."""
+    sc = lead([{"type": "brake", "start": 1.0, "target_speed": 0.0, "decel": 3.0}])
+    rng = np.random.default_rng(0)
+    d = scenes(sc)[0].ids.index("dangerous")
+    x, P = np.array([12.0, 0.0]), np.diag([0.01, 4.0])
+    est = []
+    for s in scenes(sc):
+        x, P = kf_step(x, P, float(s.v[d]) + rng.normal(0, 0.1), DT, 10.0, 0.1)
+        est.append(x[1])
+    est = np.array(est)
+    assert abs(est[5:10].mean()) < 0.5  # cruising: about 0
+    assert est[25:38].mean() == pytest.approx(-3.0, abs=0.3)  # braking, after 1 s to settle
+
+
+@pytest.mark.parametrize(("manoeuvres", "truth"), [
+    ([], "constant_speed"),
+    ([{"type": "stop", "start": 1.0, "decel": 6.0}], "emergency_brake"),
+])
+def test_the_weights_move_to_the_true_hypothesis(manoeuvres, truth) -> None:
+    sc = lead(manoeuvres)
+    pred = CausalPredictor(causal_settings(CFG), DT)
+    for s in scenes(sc, seconds=2.0):
+        pred.update(s)
+    w = dict(zip(HYPOTHESES, pred.weights("dangerous"), strict=True))
+    assert max(w, key=w.get) == truth or (truth == "constant_speed" and w["decay"] > 0.5), w
+    if truth == "emergency_brake":
+        assert w["emergency_brake"] > 0.8
+    else:
+        assert w["emergency_brake"] < CFG.planner.belief_floor
+
+
+@pytest.mark.parametrize(("manoeuvres", "hypothesis", "tol"), [
+    ([], "constant_speed", 1e-6),
+    ([{"type": "stop", "start": 0.0, "decel": 6.0}], "emergency_brake", 0.4),
+    ([{"type": "brake", "start": 0.0, "target_speed": 9.0, "decel": 1.0}], "decay", 1.5),
+])
+def test_each_hypothesis_predicts_the_sumo_trajectory_it_describes(manoeuvres, hypothesis,
+                                                                   tol) -> None:
+    """From t = 1 s, 3 s ahead: constant speed exactly; the emergency brake (6 m/s^2, the
+    default) within 0.4 m once the filter has seen 1 s of it; a gentle 1 m/s^2 brake that ends
+    at 9 m/s is a decaying deceleration only roughly (within 1.5 m over 3 s)."""
+    sc = lead(manoeuvres)
+    seen = scenes(sc, seconds=4.5)
+    pred = CausalPredictor(causal_settings(CFG), DT)
+    for s in seen[:11]:
+        pred.update(s)
+    h = HYPOTHESES.index(hypothesis)
+    p = pred._predict(seen[10], 30, DT, "dangerous", h)
+    j = p.ids.index("dangerous")
+    d = seen[0].ids.index("dangerous")
+    actual = np.array([s.s[d] for s in seen[10:41]])
+    assert np.max(np.abs(p.front[:, j] - actual)) < tol
+
+
+def test_it_cannot_read_the_script() -> None:
+    """Two scenarios that differ only after t give the same prediction at t (here the lead
+    brakes at 3 s in one and holds its speed in the other): the causal predictor is built
+    from the scene stream alone and is never handed the scenario."""
+    a = lead([{"type": "stop", "start": 3.0, "decel": 6.0}])
+    b = lead([{"type": "hold", "start": 3.0, "duration": 1.0}])
+    preds = []
+    for sc in (a, b):
+        method = make_method("pomdp")
+        from warnsim.driver import DriverModel
+        from warnsim.methods import EpisodeContext
+
+        ctx = EpisodeContext(CFG, dataclasses.replace(sc), DriverModel.from_config(
+            CFG, 11.0, DT), DT, 5)
+        method.reset(ctx)
+        for s in scenes(sc, seconds=2.0):
+            method.observe(s)
+        preds.append(method.predictor.worlds(s, s.t, 50, DT))
+    assert len(preds[0]) == len(preds[1])
+    for (wa, pa), (wb, pb) in zip(*preds, strict=True):
+        assert wa == wb
+        np.testing.assert_array_equal(pa.front, pb.front)
+    # the oracle, which reads the script, tells them apart
+    from warnsim.planner.prediction import make_predictor
+
+    oa = make_predictor("oracle", a).predict(s, s.t, 20, DT)
+    ob = make_predictor("oracle", b).predict(s, s.t, 20, DT)
+    assert not np.array_equal(oa.v, ob.v)
+
+
+def test_causal_searchers_log_their_hypotheses_and_avoid_a_hard_brake() -> None:
+    """CCRb 6 m/s^2 from 12 m (Euro NCAP): with constant velocity every searcher collides
+    (results/protocols); the causal predictor sees the brake within 0.5 s and takes over."""
+    sc = load_scenario(ROOT / "sumo_scenarios" / "protocols" / "euro_ncap_ccr.yaml#ccrb_6_12")
+    prior = {"estimator.initial_belief": {"blind": 0.99, "safe": 0.01}}
+    cv = load_config(overrides={**prior, "planner.predictor": "constant_velocity"})
+    causal = load_config(overrides={**prior, "planner.predictor": "causal"})
+    assert run_episode(sc, cv, make_method("pomdp"), seed=3).summary["collided"] == 1
+    r = run_episode(sc, causal, make_method("pomdp"), seed=3)
+    assert r.summary["collided"] == 0
+    assert all(d["hypotheses"].startswith("dangerous:decay=") for d in r.decisions)
