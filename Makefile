@@ -3,7 +3,7 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup run test lint protocols
+.PHONY: setup run test lint protocols paper-causal
 
 setup: $(VENV)/.installed
 
@@ -23,6 +23,11 @@ run: setup
 protocols: setup
 	$(BIN)/warnsim sweep runners/protocols.yaml --out results/protocols --resume
 	$(BIN)/warnsim report results/protocols
+
+# The paper's experiment with the causal predictor (runners/paper_causal.yaml).
+paper-causal: setup
+	$(BIN)/warnsim sweep runners/paper_causal.yaml --out results/paper_causal --resume
+	$(BIN)/warnsim report results/paper_causal
 
 lint: setup
 	$(BIN)/ruff check .

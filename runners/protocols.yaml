@@ -1,7 +1,7 @@
 # The protocol library (sumo_scenarios/protocols/): Euro NCAP CCR, NHTSA FCW, UN R157 and
 # nuisance cases, every method, each with the script-reading oracle predictor (the paper's
-# assumption, an upper bound) and with the causal constant-velocity one. 50 drivers per case,
-# method and predictor. The drivers are the paper experiment's population (every driver starts
+# assumption, an upper bound), the constant-velocity one and the causal multi-hypothesis one
+# (warnsim/planner/causal.py). 50 drivers per case, method and predictor. The drivers are the paper experiment's population (every driver starts
 # BLIND; the estimator's prior is the population's) and pomdp_delay has its own planner
 # settings, as in runners/paper.yaml. `warnsim report` writes protocols.csv / protocols.md.
 name: protocols
@@ -19,4 +19,4 @@ set:
 method_set:
   pomdp_delay: {planner.takeover_cost: -1.0e+4, planner.discount: 1.0, planner.horizon: 16}
 grid:
-  planner.predictor: [oracle, constant_velocity]
+  planner.predictor: [oracle, constant_velocity, causal]

@@ -24,6 +24,7 @@ from warnsim.config import (
     Origins,
     Where,
     _build_dataclass,
+    _deepcopy,
     _f,
     _is_number,
     _tname,
@@ -664,17 +665,9 @@ def _family_case(p: Path, data: Mapping[str, Any], case: str | None
     protocol = ProtocolCase(str(data["family"]), case, str(c["kind"]),
                             str(c.get("description", data.get("description", ""))),
                             str(c.get("source", data["source"])), criteria)
-    scenario = {**_deep(data["base"]), "name": f"{data['family']}.{case}"}
+    scenario = {**_deepcopy(data["base"]), "name": f"{data['family']}.{case}"}
     origins = {k: (str(p), f"cases.{case}.set.") for k in sets}
     return scenario, sets, origins, protocol
-
-
-def _deep(v: Any) -> Any:
-    if isinstance(v, Mapping):
-        return {k: _deep(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_deep(x) for x in v]
-    return v
 
 
 def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None,

@@ -92,6 +92,7 @@ grid:
   planner.predictor:
   - oracle
   - constant_velocity
+  - causal
 grid_drivers: same
 method_set:
   pomdp_delay:

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from warnsim.planner.prediction import Prediction, Predictor, _lateral_limits, _overlaps
+from warnsim.planner.prediction import Prediction, Predictor, _lateral_limits, pack
 from warnsim.scene import Scene
 
 HYPOTHESES = ("decay", "constant_speed", "emergency_brake")
@@ -169,14 +169,7 @@ class CausalPredictor(Predictor):
             v[k + 1] = np.maximum(v[k] + acc[:, k] * dt, 0.0)
             front[k + 1] = front[k] + 0.5 * (v[k] + v[k + 1]) * dt
             y[k + 1] = np.clip(y[k] + vy * dt, lo, hi)
-        width = scene.width[ahead]
-        in_path = _overlaps(scene, y, width[None, :])
-        keep = in_path.any(axis=0)
-        idx = ahead[keep]
-        length = scene.length[idx]
-        front = front[:, keep]
-        return Prediction(dt, tuple(scene.ids[i] for i in idx), front, front - length[None, :],
-                          v[:, keep], in_path[:, keep])
+        return pack(scene, ahead, front, v, y, dt)
 
     def describe(self) -> str:
         """The principal vehicle's hypothesis weights, for ``decisions.csv``."""

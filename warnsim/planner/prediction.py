@@ -77,6 +77,20 @@ def _lateral_limits(scene: Scene) -> tuple[float, float]:
     return min(ys), max(ys)
 
 
+def pack(scene: Scene, ahead: np.ndarray, front: np.ndarray, v: np.ndarray, y: np.ndarray,
+         dt: float) -> Prediction:
+    """The :class:`Prediction` of the candidates ``ahead`` (scene indices) from their
+    trajectories ``(K + 1, len(ahead))``, keeping those that are ever in the ego's path."""
+    width = scene.width[ahead]
+    in_path = _overlaps(scene, y, width[None, :])
+    keep = in_path.any(axis=0)
+    idx = ahead[keep]
+    length = scene.length[idx]
+    front = front[:, keep]
+    return Prediction(dt, tuple(scene.ids[i] for i in idx), front, front - length[None, :],
+                      v[:, keep], in_path[:, keep])
+
+
 class Predictor:
     """Base: chooses candidates and packs the arrays; subclasses move the vehicles."""
 
@@ -98,14 +112,7 @@ class Predictor:
     def predict(self, scene: Scene, t: float, steps: int, dt: float) -> Prediction:
         ahead = np.flatnonzero(scene.s > scene.ego_s)
         front, v, y = self._trajectories(scene, t, steps, dt, ahead)
-        width = scene.width[ahead]
-        in_path = _overlaps(scene, y, width[None, :])
-        keep = in_path.any(axis=0)
-        idx = ahead[keep]
-        length = scene.length[idx]
-        front = front[:, keep]
-        return Prediction(dt, tuple(scene.ids[i] for i in idx), front, front - length[None, :],
-                          v[:, keep], in_path[:, keep])
+        return pack(scene, ahead, front, v, y, dt)
 
     def _trajectories(self, scene: Scene, t: float, steps: int, dt: float, idx: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

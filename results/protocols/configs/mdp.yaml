@@ -91,6 +91,17 @@ planner:
   takeover_cost: null
   belief_floor: 0.03
   predictor: oracle
+causal:
+  priors:
+    decay: 0.6
+    constant_speed: 0.38
+    emergency_brake: 0.02
+  accel_tau: 1.5
+  emergency_decel: 6.0
+  accel_sigma: 0.5
+  switch: 0.02
+  jerk_sigma: 10.0
+  speed_sigma: 0.05
 baselines:
   ttc:
     text: 4.0

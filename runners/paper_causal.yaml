@@ -1,0 +1,16 @@
+# The paper's experiment (runners/paper.yaml) with the causal multi-hypothesis predictor in
+# place of the script-reading oracle: the same drivers (same seeds), the same settings.
+name: paper_causal
+description: Tables II and III with the causal predictor
+seed: 2026
+seeds: 200
+scenarios:
+  - ../sumo_scenarios/hard_brake/scenario.yaml
+  - ../sumo_scenarios/cut_in/scenario.yaml
+gaps: [8.5, 13.5, 18.5]
+methods: [mdp, pomdp, pomdp_delay, mdp_true, ttc, rule, ttc_reissue, rule_reissue]
+set:
+  estimator.initial_belief: {blind: 0.99, safe: 0.01}
+  planner.predictor: causal
+method_set:
+  pomdp_delay: {planner.takeover_cost: -1.0e+4, planner.discount: 1.0, planner.horizon: 16}
