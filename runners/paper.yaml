@@ -15,6 +15,9 @@ methods: [mdp, pomdp, pomdp_delay, mdp_true, ttc, rule, ttc_reissue, rule_reissu
 # experiment"). It applies to every method; only the planners use a belief.
 set:
   estimator.initial_belief: {blind: 0.99, safe: 0.01}
+  # the paper's take-over: the driver's reflex brake (BRAKE, a_decelerate for T_R, then SAFE);
+  # warnsim's default is the automatic emergency braking (takeover.model: aeb)
+  takeover.model: reflex
 # pomdp_delay's own planner settings (README, "The paper's experiment"): it values a
 # take-over at -1e4 instead of the paper's -1e8 (below that, residual blind probabilities
 # drive repeated alarms that startle attentive drivers into reflex brakes), and plans over

@@ -11,6 +11,9 @@ gaps: [8.5, 13.5, 18.5]
 methods: [mdp, pomdp, pomdp_delay, mdp_true, ttc, rule, ttc_reissue, rule_reissue]
 set:
   estimator.initial_belief: {blind: 0.99, safe: 0.01}
+  # the paper's take-over: the driver's reflex brake (BRAKE, a_decelerate for T_R, then SAFE);
+  # warnsim's default is the automatic emergency braking (takeover.model: aeb)
+  takeover.model: reflex
   planner.predictor: causal
 method_set:
   pomdp_delay: {planner.takeover_cost: -1.0e+4, planner.discount: 1.0, planner.horizon: 16}

@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from warnsim import dynamics
+from warnsim.aeb import aeb_accel, aeb_released
 from warnsim.config import Config
 from warnsim.driver import DriverModel
 from warnsim.modes import Kind, Mode
@@ -21,6 +22,9 @@ from warnsim.planner.prediction import Prediction
 from warnsim.rewards import trajectory_reward
 from warnsim.transition import TransitionModel
 from warnsim.warning import WarningLevel
+
+AEB = "AEB"
+"""The system braking after a take-over (``takeover.model: aeb``): not a driver mode."""
 
 
 class ReferenceSearch:
@@ -36,26 +40,47 @@ class ReferenceSearch:
         self.gamma = cfg.planner.discount
         self.penalty = cfg.planner.collision_penalty
         self.cost = {w: cfg.reward.warning_cost.of(w.name) for w in WarningLevel}
+        if cfg.planner.takeover_cost is not None:
+            self.cost[WarningLevel.takeover] = cfg.planner.takeover_cost
+        self.aeb = cfg.takeover.model.value == "aeb"
+        self.aeb_params = np.array(cfg.takeover.vector(model.decel_max, model.step_length))
 
-    def branch(self, mode: Mode, x: float, v: float, k0: int, pred: Prediction):
+    def dist(self, mode, w: WarningLevel) -> dict:
+        """T(mode, w); with the AEB a take-over leads to the system braking (``AEB``)."""
+        if mode == AEB:
+            return {AEB: 1.0}
+        if self.aeb and w is WarningLevel.takeover:
+            return {AEB: 1.0}
+        return self.transition.distribution(mode, w)
+
+    def branch(self, mode, x: float, v: float, k0: int, pred: Prediction, a: float = 0.0):
         """One branch without warnings from simulation step k0: its rewards per planner step,
-        its first contact step (or None) and its states (x, v) at every step from k0."""
+        its first contact step (or None) and its states (x, v, last applied a) at every step
+        from k0. ``AEB`` brakes by the AEB law until it hands back, then acts SAFE."""
         rewards = [0.0] * self.H
-        states = [(x, v)]
+        states = [(x, v, a)]
         contact = None
         dt = self.model.step_length
+        m = self.model
         for k in range(k0, self.K):
             gap, v_lead = pred.leader_at(k, x)
-            with np.errstate(invalid="ignore"):
-                means = self.model.behaviour_means(v, gap, v_lead)
-            a = float(means[int(mode.behaviour)])
-            x_new, v_new, applied = (float(q) for q in dynamics.step(x, v, a, dt))
+            if mode == AEB and aeb_released(v, gap, v_lead, float(self.aeb_params[4])):
+                mode = Mode(Kind.SAFE)
+            if mode == AEB:
+                cmd = aeb_accel(a, v, gap, v_lead, pred.leader_accel_at(k, x), self.aeb_params)
+                cmd = min(max(cmd, -m.decel_max, -v / dt), m.accel_max)
+            else:
+                with np.errstate(invalid="ignore"):
+                    means = m.behaviour_means(v, gap, v_lead)
+                cmd = float(means[int(mode.behaviour)])
+            x_new, v_new, applied = (float(q) for q in dynamics.step(x, v, cmd, dt))
             if contact is None:
                 rewards[k // self.every] += float(trajectory_reward(v, applied,
                                                                     self.cfg.reward))
-            x, v = x_new, v_new
-            states.append((x, v))
-            mode = mode.advance(self.space.T_R_steps)
+            x, v, a = x_new, v_new, applied
+            states.append((x, v, a))
+            if mode != AEB:
+                mode = mode.advance(self.space.T_R_steps)
             if contact is None and pred.leader_at(k + 1, x)[0] < 0.0:
                 contact = k
         return rewards, contact, states
@@ -66,9 +91,9 @@ class ReferenceSearch:
             g -= self.penalty * self.gamma ** (contact // self.every - t0)
         return g
 
-    def tree(self, root: Mode, x0: float, v0: float, pred: Prediction):
+    def tree(self, root: Mode, x0: float, v0: float, pred: Prediction, a0: float = 0.0):
         """Spine, spine modes per planner step, and G(t, outcome) for every branch-off."""
-        spine_rew, spine_contact, states = self.branch(root, x0, v0, 0, pred)
+        spine_rew, spine_contact, states = self.branch(root, x0, v0, 0, pred, a0)
         modes = [root]
         m = root
         for _ in range(self.K):
@@ -77,19 +102,20 @@ class ReferenceSearch:
         spine_modes = [modes[t * self.every] for t in range(self.H)]
         rollouts = {}
         for t, m_t in enumerate(spine_modes):
-            x, v = states[t * self.every]
+            x, v, a = states[t * self.every]
             for w in WarningLevel:
-                for outcome in self.transition.distribution(m_t, w):
+                for outcome in self.dist(m_t, w):
                     if outcome != m_t and (t, outcome) not in rollouts:
-                        rew, contact, _ = self.branch(outcome, x, v, t * self.every, pred)
+                        rew, contact, _ = self.branch(outcome, x, v, t * self.every, pred, a)
                         rollouts[(t, outcome)] = self.returns_from(rew, contact, t)
         return spine_rew, spine_contact, spine_modes, rollouts
 
     def alive(self, spine_contact, t: int) -> bool:
         return spine_contact is None or spine_contact >= t * self.every
 
-    def q_values(self, root: Mode, x0: float, v0: float, pred: Prediction) -> np.ndarray:
-        spine_rew, contact, modes, rollouts = self.tree(root, x0, v0, pred)
+    def q_values(self, root: Mode, x0: float, v0: float, pred: Prediction, a0: float = 0.0
+                 ) -> np.ndarray:
+        spine_rew, contact, modes, rollouts = self.tree(root, x0, v0, pred, a0)
 
         def r_spine(t: int) -> float:
             r = spine_rew[t]
@@ -99,7 +125,7 @@ class ReferenceSearch:
 
         def q(t: int, w: WarningLevel) -> float:
             total = self.cost[w]
-            for outcome, p in self.transition.distribution(modes[t], w).items():
+            for outcome, p in self.dist(modes[t], w).items():
                 if outcome == modes[t]:
                     total += p * (r_spine(t) + self.gamma * value(t + 1))
                 else:
@@ -129,7 +155,7 @@ class ReferenceSearch:
             for t, w in enumerate(seq):
                 if not self.alive(contact, t):
                     break
-                dist = self.transition.distribution(modes[t], w)
+                dist = self.dist(modes[t], w)
                 stay = dist.get(modes[t], 0.0)
                 r_t = spine_rew[t] - (self.penalty if contact is not None
                                       and contact // self.every == t else 0.0)
@@ -142,8 +168,8 @@ class ReferenceSearch:
 
 
 def exhaustive_unobserved(ref: ReferenceSearch, worlds: list[tuple[Mode, float]], x0: float,
-                          v0: float, pred: Prediction, sequences: list | None = None
-                          ) -> np.ndarray:
+                          v0: float, pred: Prediction, sequences: list | None = None,
+                          a0: float = 0.0) -> np.ndarray:
     """The delay-aware spine by brute force: for every warning sequence, every world is
     simulated on its own. A world hears the warnings (and pays their cost) while no
     reaction has been observed in it -- while every action it took since the decision was
@@ -153,42 +179,53 @@ def exhaustive_unobserved(ref: ReferenceSearch, worlds: list[tuple[Mode, float]]
     dt = ref.model.step_length
     memo: dict = {}
 
-    def step(mode: Mode, x: float, v: float, t: int):
-        """One planner step of one world: (mode, x, v, reward, contact, all blind)."""
+    def step(mode, x: float, v: float, a: float, t: int):
+        """One planner step of one world: (mode, x, v, a, reward, contact, all blind); the
+        AEB (after a take-over) brakes by its law until it hands back, then acts SAFE."""
         reward, blind_all = 0.0, True
+        m = ref.model
         for k in range(t * every, (t + 1) * every):
-            blind_all &= mode.behaviour is Kind.BLIND
             gap, v_lead = pred.leader_at(k, x)
-            with np.errstate(invalid="ignore"):
-                a = float(ref.model.behaviour_means(v, gap, v_lead)[int(mode.behaviour)])
-            x2, v2, applied = (float(q) for q in dynamics.step(x, v, a, dt))
+            if mode == AEB and aeb_released(v, gap, v_lead, float(ref.aeb_params[4])):
+                mode = Mode(Kind.SAFE)
+            if mode == AEB:
+                blind_all = False
+                cmd = min(max(aeb_accel(a, v, gap, v_lead, pred.leader_accel_at(k, x),
+                                        ref.aeb_params), -m.decel_max, -v / dt), m.accel_max)
+            else:
+                blind_all &= mode.behaviour is Kind.BLIND
+                with np.errstate(invalid="ignore"):
+                    cmd = float(m.behaviour_means(v, gap, v_lead)[int(mode.behaviour)])
+            x2, v2, applied = (float(q) for q in dynamics.step(x, v, cmd, dt))
             reward += float(trajectory_reward(v, applied, ref.cfg.reward))
-            x, v = x2, v2
-            mode = mode.advance(ref.space.T_R_steps)
+            x, v, a = x2, v2, applied
+            if mode != AEB:
+                mode = mode.advance(ref.space.T_R_steps)
             if pred.leader_at(k + 1, x)[0] < 0.0:
-                return mode, x, v, reward, True, blind_all
-        return mode, x, v, reward, False, blind_all
+                return mode, x, v, a, reward, True, blind_all
+        return mode, x, v, a, reward, False, blind_all
 
-    def world_return(mode: Mode, x: float, v: float, t: int, unobserved: bool, seq: tuple):
+    def world_return(mode, x: float, v: float, a: float, t: int, unobserved: bool,
+                     seq: tuple):
         """Discounted return from node t of one world under the rest of the sequence."""
         if t == H:
             return 0.0
-        key = (mode, x, v, t, unobserved, seq[t:] if unobserved else ())
+        key = (mode, x, v, a, t, unobserved, seq[t:] if unobserved else ())
         if key in memo:
             return memo[key]
         total = 0.0
         if unobserved:
             total += gamma ** t * ref.cost[seq[t]]
-            outcomes = ref.transition.distribution(mode, seq[t])
+            outcomes = ref.dist(mode, seq[t])
         else:
             outcomes = {mode: 1.0}
         for m, p in outcomes.items():
-            m2, x2, v2, r, contact, blind_all = step(m, x, v, t)
+            m2, x2, v2, a2, r, contact, blind_all = step(m, x, v, a, t)
             g = gamma ** t * r
             if contact:
                 g -= gamma ** t * ref.penalty
             else:
-                g += world_return(m2, x2, v2, t + 1, unobserved and blind_all, seq)
+                g += world_return(m2, x2, v2, a2, t + 1, unobserved and blind_all, seq)
             total += p * g
         memo[key] = total
         return total
@@ -196,6 +233,6 @@ def exhaustive_unobserved(ref: ReferenceSearch, worlds: list[tuple[Mode, float]]
     best = np.full(len(WarningLevel), -math.inf)
     for seq in sequences if sequences is not None else itertools.product(list(WarningLevel),
                                                                          repeat=H):
-        total = sum(p * world_return(m, x0, v0, 0, True, seq) for m, p in worlds)
+        total = sum(p * world_return(m, x0, v0, a0, 0, True, seq) for m, p in worlds)
         best[seq[0]] = max(best[seq[0]], total)
     return best

@@ -32,9 +32,10 @@ def random_scene(rng: np.random.Generator, gap_max: float = 30.0
         man = dataclasses.replace(man, decel=float(rng.uniform(1.0, 9.0)))
         y_d, vy_d = LANE_YS[0], 0.0
     far = float(rng.uniform(40.0, 120.0))
+    a_ego = float(rng.uniform(-3.0, 1.0))  # where an AEB branch's jerk limit starts
     ids = ("dangerous", "far", "follower")
     s = np.array([100.0 + gap + 5.0, 100.0 + far, 80.0])
-    scene = Scene(t=t, ego_s=100.0, ego_v=v_ego, ego_a=0.0, ego_y=LANE_YS[0], ego_lane=0,
+    scene = Scene(t=t, ego_s=100.0, ego_v=v_ego, ego_a=a_ego, ego_y=LANE_YS[0], ego_lane=0,
                   ego_length=5.0, ego_lane_y=LANE_YS[0], lane_width=3.2, ids=ids, s=s,
                   v=np.array([v_d, float(rng.uniform(5, 15)), v_ego]),
                   a=np.array([float(rng.uniform(-3, 1)), 0.0, 0.0]),

@@ -48,9 +48,9 @@ def test_fast_search_equals_the_reference_on_200_random_scenes() -> None:
         scene, pred = dangerous_scene(rng, h)
         roots = [int(r) for r in rng.choice(len(space), size=3, replace=False)]
         roots[0] = space.index[BLIND] if i % 2 else roots[0]
-        q_fast, _ = fast.q_values(scene.ego_s, scene.ego_v, pred, roots)
+        q_fast, _ = fast.q_values(scene.ego_s, scene.ego_v, pred, roots, scene.ego_a)
         for row, r in zip(q_fast, roots, strict=True):
-            q_ref = ref.q_values(space.modes[r], scene.ego_s, scene.ego_v, pred)
+            q_ref = ref.q_values(space.modes[r], scene.ego_s, scene.ego_v, pred, scene.ego_a)
             np.testing.assert_allclose(row, q_ref, rtol=1e-9, atol=1e-9,
                                        err_msg=f"scene {i}, root {space.modes[r]}")
             nontrivial += int(np.argmax(q_ref) != 0)
@@ -91,15 +91,18 @@ def test_delay_aware_dynamic_program_equals_exhaustive_search(horizon, T_D_steps
             belief[space.index[m]] += p
         for m, p in just:
             expired[space.index[m]] += p
-        q_dp, mass, plans = delay.q_values(scene.ego_s, scene.ego_v, pred, belief, expired, 0.0)
-        q_all = exhaustive_unobserved(ref, worlds + just, scene.ego_s, scene.ego_v, pred)
+        q_dp, mass, plans = delay.q_values(scene.ego_s, scene.ego_v, pred, belief, expired, 0.0,
+                                           scene.ego_a)
+        q_all = exhaustive_unobserved(ref, worlds + just, scene.ego_s, scene.ego_v, pred,
+                                      a0=scene.ego_a)
         assert mass == pytest.approx(sum(p for _, p in worlds + just))
         np.testing.assert_allclose(q_dp, q_all, rtol=1e-9, atol=1e-6, err_msg=f"scene {i}")
         # each plan starts with its warning and achieves its Q (after the spine's contact,
         # -1, nothing matters: evaluated as no warning)
         assert list(plans[:, 0]) == list(range(len(q_dp)))
         seqs = [tuple(WarningLevel(max(int(w), 0)) for w in row) for row in plans]
-        q_plan = exhaustive_unobserved(ref, worlds + just, scene.ego_s, scene.ego_v, pred, seqs)
+        q_plan = exhaustive_unobserved(ref, worlds + just, scene.ego_s, scene.ego_v, pred, seqs,
+                                       a0=scene.ego_a)
         np.testing.assert_allclose(q_plan, q_dp, rtol=1e-9, atol=1e-6, err_msg=f"plan {i}")
 
 

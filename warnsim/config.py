@@ -530,6 +530,38 @@ class CausalParams:
                             lo_open=True)
 
 
+class TakeoverModel(StrEnum):
+    """What a take-over does: the system's emergency braking, or the paper's reflex brake."""
+
+    aeb = "aeb"
+    reflex = "reflex"
+
+
+@dataclass(frozen=True)
+class TakeoverParams:
+    """The take-over (:mod:`warnsim.aeb`); ``reflex`` is the paper's: the driver's BRAKE mode
+    (``driver.a_decelerate`` for ``T_R``, then SAFE)."""
+
+    model: TakeoverModel = _f(TakeoverModel.aeb, "aeb (automatic emergency braking) or "
+                                                 "reflex (the paper's; its experiment pins it)")
+    decel_max: float | None = _f(None, "the AEB's deceleration limit, m/s^2; null means "
+                                       "vehicle.decel_max (9, SUMO emergencyDecel)", lo=0.0,
+                                 lo_open=True)
+    jerk_max: float = _f(12.65, "the AEB's jerk limit, m/s^3 (UN R157 braking build-up, "
+                                "JRC-FSM)", lo=0.0, lo_open=True)
+    margin: float = _f(2.0, "stop margin the AEB keeps to the vehicle ahead, m (IDM s0)",
+                       lo=0.0)
+    decel_margin: float = _f(1.0, "deceleration the AEB adds to what the closing needs, "
+                                  "m/s^2 (assumed)", lo=0.0)
+    release_thw: float = _f(1.0, "time headway at which the AEB hands back once not "
+                                 "closing, s (assumed)", lo=0.0)
+
+    def vector(self, vehicle_decel_max: float, dt: float) -> tuple[float, ...]:
+        """The parameter vector of :data:`warnsim.aeb.AEB_PARAMS`."""
+        decel = self.decel_max if self.decel_max is not None else vehicle_decel_max
+        return (decel, self.jerk_max, self.margin, self.decel_margin, self.release_thw, dt)
+
+
 @dataclass(frozen=True)
 class TtcLevels:
     """TTC threshold (s) under which each warning level fires."""
@@ -574,6 +606,7 @@ class Config:
     estimator: EstimatorParams = _f(EstimatorParams(), "Bayesian filter")
     planner: PlannerParams = _f(PlannerParams(), "warning searcher")
     causal: CausalParams = _f(CausalParams(), "the causal predictor")
+    takeover: TakeoverParams = _f(TakeoverParams(), "what a take-over does")
     baselines: BaselineParams = _f(BaselineParams(), "TTC and rule-based baselines")
 
     def __post_init__(self) -> None:

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from warnsim.aeb import aeb_accel, aeb_released
 from warnsim.config import Config, IdmParams
 from warnsim.idm import idm_accel, idm_accel_scalar
 from warnsim.modes import BLIND, SAFE, Mode, ModeSpace
@@ -107,6 +108,9 @@ class GroundTruthDriver:
         self.mode = mode
         self.noise_sigma = noise_sigma
         self._rng_noise, self._rng_transition = rng.spawn(2)
+        self.aeb: np.ndarray | None = None  # the AEB's parameters when a take-over is AEB
+        self.aeb_active = False
+        self.a_prev = 0.0
 
     @classmethod
     def from_config(cls, cfg: Config, model: DriverModel, rng: np.random.Generator
@@ -121,20 +125,44 @@ class GroundTruthDriver:
         driver = cls(model, TransitionModel.cached(cfg.transition, space), mode,
                      cfg.driver.action_noise_sigma, rng_rest)
         driver.T_D, driver.T_R = T_D, T_R
+        if cfg.takeover.model.value == "aeb":
+            driver.aeb = np.array(cfg.takeover.vector(model.decel_max, model.step_length))
         return driver
 
+    @property
+    def label(self) -> str:
+        """What drives the ego now: ``AEB`` while the system brakes, else the mode's label."""
+        return "AEB" if self.aeb_active else self.mode.label
+
     def warn(self, warning: WarningLevel) -> Mode:
-        """Apply a warning at a decision instant: sample the new mode from T(mode, w)."""
+        """Apply a warning at a decision instant: sample the new mode from T(mode, w). With
+        the AEB, a take-over starts it (the driver is SAFE when it hands back) and warnings
+        while it brakes reach nobody; one uniform is drawn either way (common random
+        numbers)."""
         u = float(self._rng_transition.random())
+        if self.aeb_active:
+            return self.mode
+        if self.aeb is not None and warning is WarningLevel.takeover:
+            self.aeb_active = True
+            self.mode = self.space.modes[0]  # SAFE, once handed back
+            return self.mode
         self.mode = self.transition.sample(self.mode, warning, u)
         return self.mode
 
-    def act(self, v: float, gap: float, v_lead: float) -> float:
-        """This step's acceleration (m/s^2): the mode's mean plus noise, clipped."""
+    def act(self, v: float, gap: float, v_lead: float, a_lead: float = 0.0) -> float:
+        """This step's acceleration (m/s^2): the mode's mean plus noise, clipped; while the AEB
+        brakes, its command (no noise: a controller; ``a_lead`` is the acceleration of the
+        vehicle ahead over the last step), until it hands back."""
         m = self.model
-        mean = m.behaviour_means_scalar(v, gap, v_lead)[int(self.mode.behaviour)]
-        noisy = mean + self.noise_sigma * float(self._rng_noise.standard_normal())
-        return min(max(noisy, -m.decel_max, -v / m.step_length), m.accel_max)
+        noise = self.noise_sigma * float(self._rng_noise.standard_normal())
+        if self.aeb_active and aeb_released(v, gap, v_lead, float(self.aeb[4])):  # type: ignore[index]
+            self.aeb_active = False
+        if self.aeb_active:
+            a = aeb_accel(self.a_prev, v, gap, v_lead, a_lead, self.aeb)
+        else:
+            a = m.behaviour_means_scalar(v, gap, v_lead)[int(self.mode.behaviour)] + noise
+        self.a_prev = min(max(a, -m.decel_max, -v / m.step_length), m.accel_max)
+        return self.a_prev
 
     def advance(self) -> None:
         """Let the mode's clock run one step."""

@@ -140,18 +140,21 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                     if math.isnan(first_warning):
                         first_warning, first_warning_ttc = t, ttc
             v = scene.ego_v
-            a = driver.act(v, gap, v_lead)
+            a = driver.act(v, gap, v_lead, float(scene.a[li]) if li >= 0 else 0.0)
             v_next = max(0.0, v + a * dt)
             if record_steps:
                 steps.append({
                     "t": t, "ego_s": scene.ego_s, "ego_v": v, "ego_a": a, "leader_id": scene.ids[li]
                     if li >= 0 else "", "gap": gap, "rel_speed": v - v_lead if li >= 0 else
-                    math.nan, "ttc": ttc, "true_mode": driver.mode.label,
+                    math.nan, "ttc": ttc, "true_mode": driver.label,
                     "warning": warning.name if decided else "", "belief": belief.belief.copy(),
                 })
             scene = world.advance(v_next)
             a_applied = (scene.ego_v - v) / dt  # as SUMO measured it: what the sensors see
-            belief.observe_step(v, gap, v_lead, a_applied)
+            if driver.aeb_active:  # the system brakes: no evidence about the driver
+                belief.system_control()
+            else:
+                belief.observe_step(v, gap, v_lead, a_applied)
             driver.advance()
             reward += float(trajectory_reward(v, a_applied, rp))
             accels.append(a_applied)

@@ -98,6 +98,13 @@ class BeliefFilter:
         self.correct(v, gap, v_lead, a_obs)
         self.advance()
 
+    def system_control(self) -> None:
+        """The AEB brakes (the system's own action, not the driver's): nothing to learn from
+        the step; the driver it hands back to is attentive (SAFE)."""
+        self.belief = np.zeros(len(self.space))
+        self.belief[self.space.index[SAFE]] = 1.0
+        self.just_expired = np.zeros(len(self.space))
+
     def kind_probabilities(self) -> dict[str, float]:
         """Belief summed per kind: SAFE, BLIND, BRAKE, DELAY."""
         out: dict[str, float] = {}

@@ -77,7 +77,8 @@ class PlannerMethod(WarningMethod):
         q_sum = np.zeros(len(WARNINGS))
         plan = ""
         for i, (w, pred) in enumerate(self.worlds(obs)):
-            q, seq = self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots)
+            q, seq = self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots,
+                                          obs.scene.ego_a)
             q_sum += w * (weights @ q / weights.sum())
             if i == 0:
                 plan = " ".join(WARNINGS[j] for j in seq[int(np.argmax(weights))])
@@ -192,11 +193,12 @@ class DelayAwarePOMDP(ApproximatePOMDP):
         q = np.zeros(len(WARNINGS))
         tree_plan = ""
         if roots:
-            q_obs, seqs = self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots)
+            q_obs, seqs = self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots,
+                                               obs.scene.ego_a)
             q += weights @ q_obs
             tree_plan = " ".join(WARNINGS[i] for i in seqs[int(np.argmax(weights))])
         q_u, mass_u, plans = self.delay.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, b,
-                                                 belief.just_expired, floor)
+                                                 belief.just_expired, floor, obs.scene.ego_a)
         total = float(weights.sum()) + mass_u
         if total <= 0.0:
             return None

@@ -287,7 +287,9 @@ class DelayAwareSearch:
         H, K = search.horizon, search.n_steps
         # the modes a spine world can be in right after a warning at a spine node: what the
         # BLIND row and the rows of just-expired targets (SAFE, a fresh BRAKE) lead to
-        mats = search.transition.matrices
+        mats = search.matrices
+        # what a take-over converts a pending reaction to: BRAKE, or the AEB pseudo-mode
+        self.takeover_target = len(space) if search.aeb else self.brake
         needed = {self.safe, self.brake, *self.delays.tolist()}
         for src in (self.blind, self.safe, self.brake):
             needed |= set(np.flatnonzero(mats[:, src, :].any(axis=0)).tolist())
@@ -303,7 +305,7 @@ class DelayAwareSearch:
         self._roll_sched = sched
 
     def q_values(self, x0: float, v0: float, pred: Prediction, belief: np.ndarray,
-                 just_expired: np.ndarray, floor: float
+                 just_expired: np.ndarray, floor: float, a0: float = 0.0
                  ) -> tuple[np.ndarray, float, np.ndarray]:
         """``(Q_U (W,), total unobserved mass, plans (W, H))`` for the unobserved part of
         ``belief``; ``plans[w]`` is the optimal warning sequence on the spine that starts
@@ -330,12 +332,13 @@ class DelayAwareSearch:
         roll_root = np.zeros(len(roll_step), dtype=np.int64)
         spine_rew, spine_coll, roll_rew, roll_coll = kernel.simulate_tree(
             float(x0), float(v0), spine, roll_root, roll_step, roll_sched, pred.front,
-            pred.rear, pred.v, pred.in_path, s.params, s.every, s.horizon)
+            pred.rear, pred.v, pred.in_path, s.params, s.every, s.horizon, float(a0),
+            pred.accel_now)
         returns = kernel.rollout_returns(roll_rew, roll_coll, roll_step, s.every, s.gamma,
                                          s.penalty)
         H = s.horizon
         n_grid = len(self._roll_step)
-        g = np.full((H, len(sp)), np.nan)  # NaN where no rollout: a use would show at once
+        g = np.full((H, s.n_modes), np.nan)  # NaN where no rollout: a use would show at once
         g[:, self._grid_modes] = returns[:n_grid].reshape(H, len(self._grid_modes))
         c = int(spine_coll[0])
         r_b = spine_rew[0].copy()
@@ -354,7 +357,7 @@ class DelayAwareSearch:
                 rows.append(self.delays[0] if len(self.delays) else i)
                 afters.append(i)
         credit = returns[n_grid:]
-        q, plans = delay_dp(r_b, alive, g, s.transition.matrices, self.blind, self.brake,
+        q, plans = delay_dp(r_b, alive, g, s.matrices, self.blind, self.takeover_target,
                             self.delays, self.delay_after, sp.T_D_steps, s.every, s.costs,
                             s.gamma, q0, masses.astype(float), np.array(clocks, dtype=np.int64),
                             np.array(rows, dtype=np.int64), np.array(afters, dtype=np.int64),

@@ -17,9 +17,12 @@ import math
 import numpy as np
 
 from warnsim._jit import njit
+from warnsim.aeb import aeb_accel, aeb_released
 from warnsim.idm import idm_scalar
 
-SAFE_B, BLIND_B, BRAKE_B = 0, 1, 2
+SAFE_B, BLIND_B, BRAKE_B, AEB_B = 0, 1, 2, 3
+AEB_PARAMS_AT = 13
+"""``params[13:19]`` are the AEB's (:data:`warnsim.aeb.AEB_PARAMS`)."""
 
 
 @njit
@@ -37,15 +40,39 @@ def leader(front: np.ndarray, rear: np.ndarray, vp: np.ndarray, in_path: np.ndar
 
 
 @njit
+def leader_accel(front: np.ndarray, rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray,
+                 a_now: np.ndarray, k: int, x: float, dt: float) -> float:
+    """The acceleration over the last step of the vehicle in the path at step ``k`` (``a_now``
+    at k = 0, as measured; 0 when the path is free)."""
+    gap = math.inf
+    a = 0.0
+    for j in range(front.shape[1]):
+        if in_path[k, j] and front[k, j] > x:
+            g = rear[k, j] - x
+            if g < gap:
+                gap = g
+                a = a_now[j] if k == 0 else (vp[k, j] - vp[k - 1, j]) / dt
+    return a
+
+
+@njit
 def substep(x: float, v: float, behaviour: int, k: int, front: np.ndarray, rear: np.ndarray,
-            vp: np.ndarray, in_path: np.ndarray, params: np.ndarray
-            ) -> tuple[float, float, float, bool]:
-    """One simulation step of one branch: (x', v', reward, contact at the new state)."""
+            vp: np.ndarray, in_path: np.ndarray, params: np.ndarray, a_prev: float,
+            a_now: np.ndarray) -> tuple[float, float, float, bool]:
+    """One simulation step of one branch: (x', v', reward, contact at the new state).
+
+    ``AEB_B`` is the AEB's command, jerk-limited from ``a_prev`` (the branch's applied
+    acceleration of the previous step); the caller hands back (switches to ``SAFE_B``) when
+    :func:`warnsim.aeb.aeb_released` says so."""
     v0, T, s0, a_max_idm, b, delta = params[0], params[1], params[2], params[3], params[4], \
         params[5]
     a_dec, accel_max, decel_max, dt = params[6], params[7], params[8], params[9]
     w_v, w_acc, v_des = params[10], params[11], params[12]
-    if behaviour == SAFE_B:
+    if behaviour == AEB_B:
+        gap, v_lead = leader(front, rear, vp, in_path, k, x)
+        a_lead = leader_accel(front, rear, vp, in_path, a_now, k, x, dt)
+        a = aeb_accel(a_prev, v, gap, v_lead, a_lead, params[AEB_PARAMS_AT:])
+    elif behaviour == SAFE_B:
         gap, v_lead = leader(front, rear, vp, in_path, k, x)
         a = idm_scalar(v, v_lead, gap, v0, T, s0, a_max_idm, b, delta)
     elif behaviour == BLIND_B:
@@ -63,10 +90,26 @@ def substep(x: float, v: float, behaviour: int, k: int, front: np.ndarray, rear:
 
 
 @njit
+def _step_branch(x: float, v: float, a_prev: float, behaviour: int, aeb_on: bool, k: int,
+                 front: np.ndarray, rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray,
+                 a_now: np.ndarray, params: np.ndarray
+                 ) -> tuple[float, float, float, bool, float, bool]:
+    """One step of a branch with its AEB state: (x', v', reward, contact, applied a, AEB
+    still on). A branch under ``AEB_B`` brakes until the AEB hands back, then acts SAFE."""
+    if behaviour == AEB_B and aeb_on:
+        gap, v_lead = leader(front, rear, vp, in_path, k, x)
+        if aeb_released(v, gap, v_lead, params[AEB_PARAMS_AT + 4]):
+            aeb_on = False
+    b = SAFE_B if behaviour == AEB_B and not aeb_on else behaviour
+    x1, v1, rew, hit = substep(x, v, b, k, front, rear, vp, in_path, params, a_prev, a_now)
+    return x1, v1, rew, hit, (v1 - v) / params[9], aeb_on
+
+
+@njit
 def simulate_tree(x0: float, v0: float, spine_sched: np.ndarray, roll_root: np.ndarray,
                   roll_step: np.ndarray, roll_sched: np.ndarray, front: np.ndarray,
                   rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray, params: np.ndarray,
-                  every: int, horizon: int
+                  every: int, horizon: int, a0: float, a_now: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Rewards per planner step and first contact step of every spine and rollout.
 
@@ -80,18 +123,23 @@ def simulate_tree(x0: float, v0: float, spine_sched: np.ndarray, roll_root: np.n
     n_roll = roll_sched.shape[0]
     xs = np.empty((n_roots, n_steps + 1))
     vs = np.empty((n_roots, n_steps + 1))
+    acc = np.empty((n_roots, n_steps + 1))  # applied acceleration of the step before
     spine_rew = np.zeros((n_roots, horizon))
     spine_coll = np.full(n_roots, -1, dtype=np.int64)
     for r in range(n_roots):
         x = x0
         v = v0
+        a = a0
+        on = True
         xs[r, 0] = x
         vs[r, 0] = v
+        acc[r, 0] = a
         for k in range(n_steps):
-            x, v, rew, hit = substep(x, v, spine_sched[r, k], k, front, rear, vp, in_path,
-                                     params)
+            x, v, rew, hit, a, on = _step_branch(x, v, a, spine_sched[r, k], on, k, front,
+                                                 rear, vp, in_path, a_now, params)
             xs[r, k + 1] = x
             vs[r, k + 1] = v
+            acc[r, k + 1] = a
             if spine_coll[r] < 0:
                 spine_rew[r, k // every] += rew
                 if hit:
@@ -103,9 +151,11 @@ def simulate_tree(x0: float, v0: float, spine_sched: np.ndarray, roll_root: np.n
         r = roll_root[b]
         x = xs[r, s0]
         v = vs[r, s0]
+        a = acc[r, s0]
+        on = True
         for k in range(s0, n_steps):
-            x, v, rew, hit = substep(x, v, roll_sched[b, k - s0], k, front, rear, vp, in_path,
-                                     params)
+            x, v, rew, hit, a, on = _step_branch(x, v, a, roll_sched[b, k - s0], on, k, front,
+                                                 rear, vp, in_path, a_now, params)
             roll_rew[b, k // every] += rew
             if hit:
                 roll_coll[b] = k

@@ -51,6 +51,12 @@ class Prediction:
     rear: np.ndarray
     v: np.ndarray
     in_path: np.ndarray
+    a_now: np.ndarray | None = None  # (J,) measured acceleration now (m/s^2); None: zeros
+
+    @property
+    def accel_now(self) -> np.ndarray:
+        """``(J,)``: each candidate's acceleration over the step before the prediction."""
+        return np.zeros(self.front.shape[1]) if self.a_now is None else self.a_now
 
     @property
     def steps(self) -> int:
@@ -66,6 +72,19 @@ class Prediction:
                 if g < gap:
                     gap, v_lead = g, self.v[k, j]
         return gap, v_lead
+
+    def leader_accel_at(self, k: int, ego_front: float) -> float:
+        """The acceleration over the last step of the vehicle in the path at step ``k`` (the
+        measured one at k = 0; 0 when the path is free). Plain loops, as :meth:`leader_at`."""
+        gap, a = math.inf, 0.0
+        for j in range(self.front.shape[1]):
+            if self.in_path[k, j] and self.front[k, j] > ego_front:
+                g = self.rear[k, j] - ego_front
+                if g < gap:
+                    gap = g
+                    a = float(self.accel_now[j]) if k == 0 else \
+                        float((self.v[k, j] - self.v[k - 1, j]) / self.dt)
+        return a
 
 
 def _overlaps(scene: Scene, y: np.ndarray, width: np.ndarray) -> np.ndarray:
@@ -88,7 +107,7 @@ def pack(scene: Scene, ahead: np.ndarray, front: np.ndarray, v: np.ndarray, y: n
     length = scene.length[idx]
     front = front[:, keep]
     return Prediction(dt, tuple(scene.ids[i] for i in idx), front, front - length[None, :],
-                      v[:, keep], in_path[:, keep])
+                      v[:, keep], in_path[:, keep], np.asarray(scene.a[idx], dtype=float))
 
 
 class Predictor:

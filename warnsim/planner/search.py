@@ -63,25 +63,54 @@ class TreeSearch:
             self.costs[-1] = p.takeover_cost
         idm = model.idm
         rw = cfg.reward
+        self.aeb = cfg.takeover.model.value == "aeb"
         self.params = np.array([idm.v0, idm.T, idm.s0, idm.a, idm.b, idm.delta,
                                 model.a_decelerate, model.accel_max, model.decel_max,
-                                model.step_length, rw.w_v, rw.w_acc, rw.v_desire], dtype=float)
+                                model.step_length, rw.w_v, rw.w_acc, rw.v_desire,
+                                *cfg.takeover.vector(model.decel_max, model.step_length)],
+                               dtype=float)
         self._structures: dict[int, TreeStructure] = {}
+
+    @property
+    def n_modes(self) -> int:
+        """Modes of the planner's model: the mode space's, and with the AEB one more, the
+        pseudo-mode ``AEB`` (index ``len(space)``) that a take-over sends every mode to."""
+        return len(self.space) + int(self.aeb)
+
+    @cached_property
+    def matrices(self) -> np.ndarray:
+        """``(W, n_modes, n_modes)``: the transition table, with the AEB the take-over row
+        redirected to the AEB pseudo-mode (which every warning leaves as it is)."""
+        mats = self.transition.matrices
+        if not self.aeb:
+            return mats
+        n = len(self.space)
+        out = np.zeros((mats.shape[0], n + 1, n + 1))
+        out[:, :n, :n] = mats
+        out[-1, :, :] = 0.0  # takeover
+        out[-1, :, n] = 1.0
+        out[:, n, :] = 0.0
+        out[:, n, n] = 1.0
+        return out
 
     @cached_property
     def mode_after(self) -> np.ndarray:
         """``(n, K + 1)``: index of mode ``i`` after ``k`` simulation steps on its own."""
         n = len(self.space)
-        out = np.empty((n, self.n_steps + 1), dtype=np.intp)
-        out[:, 0] = np.arange(n)
+        advance = np.append(self.space.advance, n) if self.aeb else self.space.advance
+        out = np.empty((self.n_modes, self.n_steps + 1), dtype=np.intp)
+        out[:, 0] = np.arange(self.n_modes)
         for k in range(self.n_steps):
-            out[:, k + 1] = self.space.advance[out[:, k]]
+            out[:, k + 1] = advance[out[:, k]]
         return out
 
     @cached_property
     def schedules(self) -> np.ndarray:
-        """``(n, K)``: behaviour of mode ``i`` at each step of its own trajectory."""
-        return self.space.behaviour[self.mode_after[:, :-1]].astype(np.int8)
+        """``(n_modes, K)``: behaviour of mode ``i`` at each step of its own trajectory (the
+        AEB pseudo-mode: ``kernel.AEB_B`` throughout; the kernel hands back to SAFE)."""
+        behaviour = np.append(self.space.behaviour, kernel.AEB_B) if self.aeb \
+            else self.space.behaviour
+        return behaviour[self.mode_after[:, :-1]].astype(np.int8)
 
     def structure(self, root: int) -> TreeStructure:
         s = self._structures.get(root)
@@ -90,7 +119,7 @@ class TreeSearch:
         return s
 
     def _build(self, root: int) -> TreeStructure:
-        mats = self.transition.matrices
+        mats = self.matrices
         spine_modes = self.mode_after[root, :: self.every][: self.horizon]
         steps, modes, probs = [], [], []
         stay = np.empty((self.horizon, N_W))
@@ -112,7 +141,8 @@ class TreeSearch:
             roll_sched=roll_sched, roll_prob=np.array(probs).reshape(len(steps), N_W),
             stay_prob=stay)
 
-    def simulate(self, x0: float, v0: float, pred: Prediction, roots: list[int]
+    def simulate(self, x0: float, v0: float, pred: Prediction, roots: list[int],
+                 a0: float = 0.0
                  ) -> tuple[list[TreeStructure], tuple[np.ndarray, ...], np.ndarray]:
         """Simulate every spine and rollout of ``roots``; returns the structures, the kernel's
         outputs and each rollout's root row."""
@@ -127,14 +157,16 @@ class TreeSearch:
         roll_sched = np.concatenate([s.roll_sched for s in structs])
         out = kernel.simulate_tree(float(x0), float(v0), spine_sched, roll_root, roll_step,
                                    roll_sched, pred.front, pred.rear, pred.v, pred.in_path,
-                                   self.params, self.every, self.horizon)
+                                   self.params, self.every, self.horizon, float(a0),
+                                   pred.accel_now)
         return structs, out, roll_root
 
-    def q_values(self, x0: float, v0: float, pred: Prediction, roots: list[int]
-                 ) -> tuple[np.ndarray, np.ndarray]:
-        """``(Q (R, W), warning sequences (R, H))`` for the root modes ``roots``."""
+    def q_values(self, x0: float, v0: float, pred: Prediction, roots: list[int],
+                 a0: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """``(Q (R, W), warning sequences (R, H))`` for the root modes ``roots``; ``a0`` is
+        the ego's acceleration of the last step (where an AEB branch's jerk limit starts)."""
         structs, (spine_rew, spine_coll, roll_rew, roll_coll), roll_root = self.simulate(
-            x0, v0, pred, roots)
+            x0, v0, pred, roots, a0)
         roll_step = np.concatenate([s.roll_step for s in structs])
         roll_prob = np.concatenate([s.roll_prob for s in structs])
         stay = np.stack([s.stay_prob for s in structs])

@@ -1,0 +1,64 @@
+"""Automatic emergency braking: the take-over as a controller, not as the driver's reflex.
+
+Once a take-over is issued (``takeover.model: aeb``), the system brakes the ego as hard as the
+situation needs -- the deceleration that stops the closing within the gap left minus a stop
+margin, plus a margin -- up to the vehicle's limit, with a jerk limit on the way there and
+back; it hands back to the (then attentive, SAFE) driver when the ego no longer closes on the
+vehicle in its path and its time headway is at least ``release_thw`` (or the path is free, or
+the ego has stopped). One compiled law (:func:`aeb_accel`) serves both the ground truth
+(:mod:`warnsim.driver`) and the searcher's kernel, so the planner predicts the AEB exactly.
+
+Its numbers (``takeover.*`` in the configuration): the limit is the vehicle's emergency
+deceleration (9 m/s^2, SUMO's and MovSim's); the jerk limit 12.65 m/s^3 is UN R157's braking
+build-up as coded in ec-jrc/JRC-FSM (REFERENCES.md; production AEB systems ramp faster, so
+this is on the cautious side); the stop margin (2 m) is the IDM's jam distance s0; the
+deceleration margin (1 m/s^2) and the 1 s release headway are ours (assumed).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from warnsim._jit import njit
+
+AEB_PARAMS = ("decel_max", "jerk_max", "margin", "decel_margin", "release_thw", "dt")
+"""The order of the AEB parameter vector the kernels take (``TakeoverParams.vector``)."""
+
+
+@njit
+def aeb_released(v: float, gap: float, v_lead: float, release_thw: float) -> bool:
+    """Whether the AEB hands back now: the path is free, or the ego has stopped, or it no
+    longer closes and keeps a time headway of at least ``release_thw``."""
+    if not math.isfinite(gap) or v <= 0.0:
+        return True
+    return v - v_lead <= 0.0 and gap >= release_thw * v
+
+
+@njit
+def aeb_accel(a_prev: float, v: float, gap: float, v_lead: float, a_lead: float,
+              p: np.ndarray) -> float:
+    """The AEB's acceleration for the coming step (m/s^2, <= 0), jerk-limited from
+    ``a_prev`` (before the vehicle-limit and speed-floor clipping every action gets).
+
+    What the situation needs: the deceleration that ends the closing within the gap left
+    (``gap - margin``) if the vehicle ahead keeps its speed, or -- when it decelerates
+    (``a_lead`` < 0, its acceleration over the last step) -- that stops the ego within the gap
+    left plus the distance the vehicle ahead needs to stop; the larger of the two, plus
+    ``decel_margin``, at most ``decel_max``."""
+    decel_max, jerk_max, margin, decel_margin, dt = p[0], p[1], p[2], p[3], p[5]
+    closing = v - v_lead
+    need = 0.0
+    if math.isfinite(gap):
+        room = max(gap - margin, 0.1)
+        if closing > 0.0:
+            need = closing * closing / (2.0 * room)
+        if a_lead < 0.0 and v > 0.0:
+            need = max(need, v * v / (2.0 * (room + v_lead * v_lead / (-2.0 * a_lead))))
+    target = -min(decel_max, need + decel_margin) if need > 0.0 else 0.0
+    step = jerk_max * dt
+    return min(max(target, a_prev - step), a_prev + step)
+
+
+__all__ = ["AEB_PARAMS", "aeb_accel", "aeb_released"]
