@@ -202,9 +202,9 @@ CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
                  "#steady_following", *NONE[2:]], 2,
      ("cases.steady_following.pass.no_warnings", "unknown key")),
     ("a bad key in a case's set",
-     [*NONE[:1], "{FAM:dangerous.manoeuvres: [{type: brake=>dangerous.manoevres: [{type: brake}"
-                 "#lead_slowing_gently", *NONE[2:]], 2,
-     ("cases.lead_slowing_gently.set.dangerous.manoevres", "unknown key")),
+     [*NONE[:1], "{FAM:dangerous.manoeuvres: [{type: accelerate=>dangerous.manoevres: "
+                 "[{type: accelerate}#lead_accelerating_away", *NONE[2:]], 2,
+     ("cases.lead_accelerating_away.set.dangerous.manoevres", "unknown key")),
     ("a family without a source", [*NONE[:1], "{FAM:source: warnsim=>sourc: warnsim}#quiet",
                                    *NONE[2:]], 2, ("sourc", "unknown key of a protocol family")),
     ("experiment: an unknown case",

@@ -76,21 +76,23 @@ def test_the_weights_move_to_the_true_hypothesis(manoeuvres, truth) -> None:
     for s in scenes(sc, seconds=2.0):
         pred.update(s)
     w = dict(zip(HYPOTHESES, pred.weights("dangerous"), strict=True))
-    assert max(w, key=w.get) == truth or (truth == "constant_speed" and w["decay"] > 0.5), w
     if truth == "emergency_brake":
-        assert w["emergency_brake"] > 0.8
-    else:
-        assert w["emergency_brake"] < CFG.planner.belief_floor
+        assert w["emergency_brake"] > 0.8, w
+    else:  # cruising: decay, constant speed and constant acceleration all predict it
+        assert w["emergency_brake"] < CFG.planner.belief_floor, w
+        assert w["decay"] + w["constant_speed"] + w["constant_accel"] > 0.99
 
 
 @pytest.mark.parametrize(("manoeuvres", "hypothesis", "tol"), [
     ([], "constant_speed", 1e-6),
+    ([{"type": "stop", "start": 0.0, "decel": 3.0}], "constant_accel", 0.2),
     ([{"type": "stop", "start": 0.0, "decel": 6.0}], "emergency_brake", 0.4),
     ([{"type": "brake", "start": 0.0, "target_speed": 9.0, "decel": 1.0}], "decay", 1.5),
 ])
 def test_each_hypothesis_predicts_the_sumo_trajectory_it_describes(manoeuvres, hypothesis,
                                                                    tol) -> None:
-    """From t = 1 s, 3 s ahead: constant speed exactly; the emergency brake (6 m/s^2, the
+    """From t = 1 s, 3 s ahead: constant speed exactly; a steady 3 m/s^2 brake as constant
+    acceleration within 0.2 m; the emergency brake (6 m/s^2, the
     default) within 0.4 m once the filter has seen 1 s of it; a gentle 1 m/s^2 brake that ends
     at 9 m/s is a decaying deceleration only roughly (within 1.5 m over 3 s)."""
     sc = lead(manoeuvres)

@@ -495,8 +495,10 @@ class PlannerParams:
 class HypothesisPriors:
     """Prior weight of each hypothesis of the causal predictor (sums to 1)."""
 
-    decay: float = _f(0.6, "the acceleration decays with causal.accel_tau", lo=0.0, hi=1.0)
-    constant_speed: float = _f(0.38, "the vehicle keeps its speed", lo=0.0, hi=1.0)
+    decay: float = _f(0.5, "the acceleration decays with causal.accel_tau", lo=0.0, hi=1.0)
+    constant_speed: float = _f(0.3, "the vehicle keeps its speed", lo=0.0, hi=1.0)
+    constant_accel: float = _f(0.18, "it keeps its acceleration (a steady brake runs to a "
+                                     "stop)", lo=0.0, hi=1.0)
     emergency_brake: float = _f(0.02, "it brakes at causal.emergency_decel to a stop; the knob "
                                       "that trades nuisance warnings for safety (below "
                                       "planner.belief_floor it is planned for only once the "
@@ -504,7 +506,7 @@ class HypothesisPriors:
                                 hi=1.0)
 
     def __post_init__(self) -> None:
-        total = self.decay + self.constant_speed + self.emergency_brake
+        total = self.decay + self.constant_speed + self.constant_accel + self.emergency_brake
         if abs(total - 1.0) > PROB_TOL:
             raise ConfigError("config", "", f"priors must sum to 1 (tolerance {PROB_TOL:g}), "
                               f"sum to {total!r}")

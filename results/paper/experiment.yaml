@@ -222,6 +222,7 @@ set:
   estimator.initial_belief:
     blind: 0.99
     safe: 0.01
+  takeover.model: reflex
 grid: {}
 grid_drivers: same
 method_set:

@@ -222,6 +222,7 @@ set:
   estimator.initial_belief:
     blind: 0.99
     safe: 0.01
+  takeover.model: reflex
   planner.predictor: causal
 grid: {}
 grid_drivers: same

@@ -4,7 +4,8 @@
 # must not raise a crash alert. The cases and their numbers are ours, built so that even a
 # driver who stays BLIND the whole episode meets no danger (minimum TTC above 6 s): steady
 # following at 1.5 s headway (Treiber's IDM T, README "Defaults"), a lead slowing gently by
-# 5 km/h and one accelerating away at 1 m/s^2 (the comfortable rate of the UN R157
+# 5 km/h for a while (a lead that stays slower is, for a driver who stays blind, a hazard
+# beyond the episode's end) and one accelerating away at 1 m/s^2 (the comfortable rate of the UN R157
 # 4.3_1 template, asam-oss/OSC-ALKS-scenarios), a faster vehicle passing in the adjacent lane,
 # and a vehicle changing into the lane far ahead at the ego's speed.
 family: nuisance
@@ -29,9 +30,12 @@ cases:
     pass: {no_warning: true, no_collision: true}
   lead_slowing_gently:
     kind: nuisance
-    description: the lead slows from 50 to 45 km/h at 1 m/s^2 from t = 1 s
+    description: the lead slows from 50 to 45 km/h at 1 m/s^2 from t = 1 s, holds 2 s, resumes
     set:
-      dangerous.manoeuvres: [{type: brake, start: 1.0, target_speed: 12.5, decel: 1.0}]
+      dangerous.manoeuvres:
+        - {type: brake, start: 1.0, target_speed: 12.5, decel: 1.0}
+        - {type: hold, duration: 2.0}
+        - {type: accelerate, target_speed: 13.889, accel: 1.0}
     pass: {no_warning: true, no_collision: true}
   lead_accelerating_away:
     kind: nuisance

@@ -12,8 +12,9 @@ It never sees the scenario. It is fed the scene at every simulation step
   then mixed with the prior by ``causal.switch`` so that a hypothesis can always come back:
 
   ``decay``: the acceleration decays with a time constant ``causal.accel_tau`` (openpilot's
-  ``_LEAD_ACCEL_TAU = 1.5`` s); ``constant_speed``: it keeps its speed; ``emergency_brake``:
-  it brakes at ``causal.emergency_decel`` to a standstill.
+  ``_LEAD_ACCEL_TAU = 1.5`` s); ``constant_speed``: it keeps its speed; ``constant_accel``: it
+  keeps its acceleration (a steady brake runs to a standstill); ``emergency_brake``: it brakes
+  at ``causal.emergency_decel`` to a standstill.
 
 Lateral motion continues at the measured lateral speed under every hypothesis, stopped at the
 outermost lane centres (a lateral move continuing into the ego's lane).
@@ -34,7 +35,7 @@ import numpy as np
 from warnsim.planner.prediction import Prediction, Predictor, _lateral_limits, pack
 from warnsim.scene import Scene
 
-HYPOTHESES = ("decay", "constant_speed", "emergency_brake")
+HYPOTHESES = ("decay", "constant_speed", "constant_accel", "emergency_brake")
 
 
 @dataclass(frozen=True)
@@ -85,7 +86,8 @@ def hypothesis_accels(v: float, a: float, dt: float, steps: int, settings: Causa
     out = np.empty((len(HYPOTHESES), steps))
     out[0] = a * np.exp(-k * dt / settings.accel_tau)
     out[1] = 0.0
-    out[2] = -settings.emergency_decel if v > 0.0 else 0.0
+    out[2] = a
+    out[3] = -settings.emergency_decel if v > 0.0 else 0.0
     return out
 
 

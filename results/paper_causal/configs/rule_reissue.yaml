@@ -93,8 +93,9 @@ planner:
   predictor: causal
 causal:
   priors:
-    decay: 0.6
-    constant_speed: 0.38
+    decay: 0.5
+    constant_speed: 0.3
+    constant_accel: 0.18
     emergency_brake: 0.02
   accel_tau: 1.5
   emergency_decel: 6.0
@@ -102,6 +103,13 @@ causal:
   switch: 0.02
   jerk_sigma: 10.0
   speed_sigma: 0.05
+takeover:
+  model: reflex
+  decel_max: null
+  jerk_max: 12.65
+  margin: 2.0
+  decel_margin: 1.0
+  release_thw: 1.0
 baselines:
   ttc:
     text: 4.0
