@@ -27,8 +27,12 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     """Wall time of one 8 s hard_brake episode (13.5 m) with ``--method none``.
 
     ``full``: a SAFE driver, so the episode runs its whole 8 s (80 SUMO steps, 16 decisions);
-    ``blind``: the paper's BLIND driver, whose episode ends at its collision; ``sumo_start``:
-    starting and closing SUMO alone, part of every episode.
+    ``blind``: the paper's BLIND driver, whose episode ends at its collision; ``pomdp``: a
+    pomdp episode (the paper's prior; the colliding ones left out, so that all run 8 s);
+    ``sumo_start``: starting and closing SUMO alone, part of every episode; ``bare_sumo``: the
+    same episode in SUMO with no Python logic (start, the insertion step and 80 steps, close),
+    the floor ``none_vs_bare_sumo`` and ``pomdp_vs_bare_sumo`` are measured against (issue 17:
+    the figures that count).
     """
     import libsumo
 
@@ -50,18 +54,36 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
                 times.append(time.perf_counter() - t0)
         out[label] = {**_stats(times), "steps": sc.n_steps if label == "full" else None,
                       "collided_last": r.summary["collided"]}
+    pomdp_times = []
+    cfg = load_config(None, {"estimator.initial_belief": {"blind": 0.99, "safe": 0.01}})
+    for i in range(warmup + max(20, n // 4)):
+        t0 = time.perf_counter()
+        r = run_episode(sc, cfg, make_method("pomdp"), seed=i, record_steps=False)
+        if i >= warmup and not r.summary["collided"]:
+            pomdp_times.append(time.perf_counter() - t0)
+    out["pomdp"] = _stats(pomdp_times)
     world = SumoWorld(sc, 0)
     args = world.args(world._write_vehicles())
-    times = []
+    times, bare = [], []
     for _ in range(50):
         t0 = time.perf_counter()
         libsumo.start(args)
         libsumo.simulationStep()
         libsumo.close()
         times.append(time.perf_counter() - t0)
+    for _ in range(max(50, n // 2)):  # the floor: the same episode in SUMO, no Python logic
+        t0 = time.perf_counter()
+        libsumo.start(args)
+        for _ in range(sc.n_steps + 1):  # the insertion step, then the episode's steps
+            libsumo.simulationStep()
+        libsumo.close()
+        bare.append(time.perf_counter() - t0)
     world.close()
     out["sumo_start"] = _stats(times)
+    out["bare_sumo"] = _stats(bare)
     out["episodes_per_s_full"] = 1e3 / out["full"]["p50_ms"]
+    out["none_vs_bare_sumo"] = out["full"]["p50_ms"] / out["bare_sumo"]["p50_ms"]
+    out["pomdp_vs_bare_sumo"] = out["pomdp"]["p50_ms"] / out["bare_sumo"]["p50_ms"]
     return out
 
 
@@ -188,6 +210,10 @@ def bench_sweep(seeds: int | None = None, repeats: int = 3) -> dict[str, Any]:
     return out
 
 
+def sc_steps(res: dict[str, Any]) -> int:
+    return int(res["full"]["steps"]) + 1
+
+
 def run(what: str, as_json: bool, n: int | None = None) -> int:
     if what == "episode":
         res = bench_episode(n or 200)
@@ -195,7 +221,11 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
             print(json.dumps({"full_p50_ms": res["full"]["p50_ms"],
                               "full_p90_ms": res["full"]["p90_ms"],
                               "blind_p50_ms": res["blind"]["p50_ms"],
+                              "pomdp_p50_ms": res["pomdp"]["p50_ms"],
                               "sumo_start_p50_ms": res["sumo_start"]["p50_ms"],
+                              "bare_sumo_p50_ms": res["bare_sumo"]["p50_ms"],
+                              "none_vs_bare_sumo": res["none_vs_bare_sumo"],
+                              "pomdp_vs_bare_sumo": res["pomdp_vs_bare_sumo"],
                               "episodes_per_s_full": res["episodes_per_s_full"]}))
         else:
             f, b, s = res["full"], res["blind"], res["sumo_start"]
@@ -207,6 +237,12 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
             print(f"  BLIND driver (ends at collision): p50 {b['p50_ms']:.2f} ms")
             print(f"  of which SUMO start+close: p50 {s['p50_ms']:.2f} ms "
                   f"({100 * s['p50_ms'] / f['p50_ms']:.0f} % of a full episode)")
+            print(f"  pomdp episode (the paper's prior, not colliding): p50 "
+                  f"{res['pomdp']['p50_ms']:.2f} ms")
+            print(f"  bare SUMO (start, the same {sc_steps(res)} steps, close; no Python "
+                  f"logic): p50 {res['bare_sumo']['p50_ms']:.2f} ms")
+            print(f"  none_vs_bare_sumo {res['none_vs_bare_sumo']:.2f}, pomdp_vs_bare_sumo "
+                  f"{res['pomdp_vs_bare_sumo']:.2f}")
         return 0
     if what == "planner":
         res = bench_planner(n or 1000)
