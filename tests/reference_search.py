@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from warnsim import dynamics
-from warnsim.aeb import aeb_accel, aeb_released
+from warnsim.aeb import RELEASE_THW, aeb_accel, aeb_released
 from warnsim.config import Config
 from warnsim.driver import DriverModel
 from warnsim.modes import Kind, Mode
@@ -64,7 +64,7 @@ class ReferenceSearch:
         m = self.model
         for k in range(k0, self.K):
             gap, v_lead = pred.leader_at(k, x)
-            if mode == AEB and aeb_released(v, gap, v_lead, float(self.aeb_params[4])):
+            if mode == AEB and aeb_released(v, gap, v_lead, float(self.aeb_params[RELEASE_THW])):
                 mode = Mode(Kind.SAFE)
             if mode == AEB:
                 cmd = aeb_accel(a, v, gap, v_lead, pred.leader_accel_at(k, x), self.aeb_params)
@@ -186,7 +186,7 @@ def exhaustive_unobserved(ref: ReferenceSearch, worlds: list[tuple[Mode, float]]
         m = ref.model
         for k in range(t * every, (t + 1) * every):
             gap, v_lead = pred.leader_at(k, x)
-            if mode == AEB and aeb_released(v, gap, v_lead, float(ref.aeb_params[4])):
+            if mode == AEB and aeb_released(v, gap, v_lead, float(ref.aeb_params[RELEASE_THW])):
                 mode = Mode(Kind.SAFE)
             if mode == AEB:
                 blind_all = False

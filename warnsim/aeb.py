@@ -25,6 +25,7 @@ from warnsim._jit import njit
 
 AEB_PARAMS = ("decel_max", "jerk_max", "margin", "decel_margin", "release_thw", "dt")
 """The order of the AEB parameter vector the kernels take (``TakeoverParams.vector``)."""
+RELEASE_THW = AEB_PARAMS.index("release_thw")
 
 
 @njit
@@ -61,4 +62,4 @@ def aeb_accel(a_prev: float, v: float, gap: float, v_lead: float, a_lead: float,
     return min(max(target, a_prev - step), a_prev + step)
 
 
-__all__ = ["AEB_PARAMS", "aeb_accel", "aeb_released"]
+__all__ = ["AEB_PARAMS", "RELEASE_THW", "aeb_accel", "aeb_released"]

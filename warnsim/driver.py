@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from warnsim.aeb import aeb_accel, aeb_released
+from warnsim.aeb import RELEASE_THW, aeb_accel, aeb_released
 from warnsim.config import Config, IdmParams
 from warnsim.idm import idm_accel, idm_accel_scalar
 from warnsim.modes import BLIND, SAFE, Mode, ModeSpace
@@ -144,7 +144,7 @@ class GroundTruthDriver:
             return self.mode
         if self.aeb is not None and warning is WarningLevel.takeover:
             self.aeb_active = True
-            self.mode = self.space.modes[0]  # SAFE, once handed back
+            self.mode = SAFE  # once handed back
             return self.mode
         self.mode = self.transition.sample(self.mode, warning, u)
         return self.mode
@@ -155,7 +155,8 @@ class GroundTruthDriver:
         vehicle ahead over the last step), until it hands back."""
         m = self.model
         noise = self.noise_sigma * float(self._rng_noise.standard_normal())
-        if self.aeb_active and aeb_released(v, gap, v_lead, float(self.aeb[4])):  # type: ignore[index]
+        if self.aeb_active and aeb_released(v, gap, v_lead,
+                                            float(self.aeb[RELEASE_THW])):  # type: ignore[index]
             self.aeb_active = False
         if self.aeb_active:
             a = aeb_accel(self.a_prev, v, gap, v_lead, a_lead, self.aeb)

@@ -254,9 +254,6 @@ class DangerousSpec:
     def from_yaml(cls, value: Any, where: Where) -> DangerousSpec:
         return _build_scripted(cls, value, where)
 
-    def to_yaml(self) -> Any:
-        return {f.name: to_plain(getattr(self, f.name)) for f in dataclasses.fields(self)}
-
 
 @dataclass(frozen=True)
 class ScriptedSpec:
@@ -273,9 +270,6 @@ class ScriptedSpec:
     @classmethod
     def from_yaml(cls, value: Any, where: Where) -> ScriptedSpec:
         return _build_scripted(cls, value, where)
-
-    def to_yaml(self) -> Any:
-        return {f.name: to_plain(getattr(self, f.name)) for f in dataclasses.fields(self)}
 
 
 @dataclass(frozen=True)

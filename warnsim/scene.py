@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from warnsim.script import ScriptState, TriggerView
+from warnsim.script import ScriptState, TriggerView, view_of
 
 EGO = "ego"
 DANGEROUS = "dangerous"
@@ -79,28 +79,4 @@ def time_to_collision(gap: float, v_ego: float, v_lead: float) -> float:
 
 def trigger_view(scene: Scene) -> TriggerView:
     """What a scripted manoeuvre's trigger sees on ``scene`` (see :class:`TriggerView`)."""
-    index = {vid: i for i, vid in enumerate(scene.ids)}
-    rear = scene.s - scene.length
-
-    def gap(vid: str, to: str | None) -> float:
-        i = index.get(vid)
-        if i is None:
-            return math.inf
-        if to is None:
-            return float(rear[i] - scene.ego_s) if scene.s[i] > scene.ego_s else math.inf
-        j = index.get(to)
-        if j is None or not scene.s[j] > scene.s[i]:
-            return math.inf
-        return float(rear[j] - scene.s[i])
-
-    def closing(vid: str, to: str | None) -> float:
-        i = index.get(vid)
-        if i is None:
-            return 0.0
-        if to is None:
-            return float(scene.ego_v - scene.v[i])
-        j = index.get(to)
-        return 0.0 if j is None else float(scene.v[i] - scene.v[j])
-
-    return TriggerView(gap=gap, closing=closing, ego_s=scene.ego_s)
-
+    return view_of(scene.ids, scene.s, scene.length, scene.v, scene.ego_s, scene.ego_v)

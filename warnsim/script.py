@@ -27,6 +27,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
+import numpy as np
+
 TIME_EPS = 1e-9
 LANE_CHANGES = ("cut_in", "cut_out")
 
@@ -82,6 +84,36 @@ class Command:
 
     speed: float
     lane_change: int | None
+
+
+def view_of(ids: Sequence[str], front: np.ndarray, length: np.ndarray, v: np.ndarray,
+            ego_s: float, ego_v: float) -> TriggerView:
+    """The :class:`TriggerView` of vehicles ``ids`` with front bumpers ``front`` (m), lengths
+    and speeds, the ego's front at ``ego_s`` and its speed ``ego_v`` (a scene, or one step of
+    a prediction)."""
+    index = {vid: i for i, vid in enumerate(ids)}
+
+    def gap(vid: str, to: str | None) -> float:
+        i = index.get(vid)
+        if i is None:
+            return math.inf
+        if to is None:
+            return float(front[i] - length[i] - ego_s) if front[i] > ego_s else math.inf
+        j = index.get(to)
+        if j is None or not front[j] > front[i]:
+            return math.inf
+        return float(front[j] - length[j] - front[i])
+
+    def closing(vid: str, to: str | None) -> float:
+        i = index.get(vid)
+        if i is None:
+            return 0.0
+        if to is None:
+            return float(ego_v - v[i])
+        j = index.get(to)
+        return 0.0 if j is None else float(v[i] - v[j])
+
+    return TriggerView(gap=gap, closing=closing, ego_s=ego_s)
 
 
 def trigger_holds(trigger: TriggerLike, vid: str, view: TriggerView) -> bool:
@@ -164,4 +196,4 @@ class ScriptRunner:
         return self.ego_lane if m.type == "cut_in" else m.to_lane
 
 
-__all__ = ["Command", "ScriptRunner", "ScriptState", "TriggerView", "trigger_holds"]
+__all__ = ["Command", "ScriptRunner", "ScriptState", "TriggerView", "trigger_holds", "view_of"]

@@ -26,12 +26,12 @@ import os
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from xml.etree import ElementTree
 from xml.sax.saxutils import quoteattr
 
 import libsumo
 import numpy as np
 
+from warnsim.network import read_road
 from warnsim.scenario import Placement, Scenario, VehicleType, placements
 from warnsim.scene import DANGEROUS, EGO, Scene, trigger_view
 from warnsim.script import ScriptRunner
@@ -101,24 +101,10 @@ class SumoWorld:
         path.write_text("".join(lines))
         return path
 
-    def _cfg_route_files(self) -> list[str]:
-        """The sumocfg's own route files (they define the route), resolved to paths."""
-        cfg = self.sc.sumocfg_path
-        try:
-            root = ElementTree.parse(cfg).getroot()
-        except ElementTree.ParseError as exc:
-            raise SumoError(f"{cfg}: not a valid SUMO configuration: {exc}") from None
-        node = root.find("./input/route-files")
-        if node is None or not node.get("value"):
-            raise SumoError(f"{cfg}: input/route-files must name the file defining route 'road'")
-        files = [str(cfg.parent / f.strip()) for f in node.get("value", "").split(",")]
-        for f in files:
-            if not Path(f).is_file():
-                raise SumoError(f"{cfg}: route file {f} not found")
-        return files
-
     def args(self, vehicles: Path) -> list[str]:
-        routes = ",".join([*self._cfg_route_files(), str(vehicles)])
+        # the sumocfg's own route files define the route; read (and checked) with the scenario
+        road = read_road(self.sc.sumocfg_path, str(self.sc.sumocfg_path))
+        routes = ",".join([*road.route_files, str(vehicles)])
         args = ["sumo", "-c", str(self.sc.sumocfg_path), "--route-files", routes,
                 "--step-length", repr(self.dt), "--step-method.ballistic", "true",
                 "--collision.action", "warn", "--collision.mingap-factor", "0",

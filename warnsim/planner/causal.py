@@ -60,7 +60,6 @@ class Track:
     x: np.ndarray
     P: np.ndarray
     weights: np.ndarray
-    seen: float
 
 
 def kf_step(x: np.ndarray, P: np.ndarray, z: float, dt: float, jerk_sigma: float,
@@ -115,7 +114,7 @@ class CausalPredictor(Predictor):
             tr = self.tracks.get(vid)
             if tr is None:
                 P = np.diag([st.speed_sigma**2 + 1e-6, 4.0])
-                self.tracks[vid] = Track(np.array([z, 0.0]), P, self.priors.copy(), scene.t)
+                self.tracks[vid] = Track(np.array([z, 0.0]), P, self.priors.copy())
                 continue
             v_prev, a_prev = tr.x
             tr.x, tr.P = kf_step(tr.x, tr.P, z, self.dt, st.jerk_sigma, st.speed_sigma)
@@ -124,7 +123,6 @@ class CausalPredictor(Predictor):
             w = tr.weights * np.exp(loglik - loglik.max())
             w /= w.sum()
             tr.weights = (1.0 - st.switch) * w + st.switch * self.priors
-            tr.seen = scene.t
         li, _, _ = scene.leader()
         self.principal = scene.ids[li] if li >= 0 else None
 

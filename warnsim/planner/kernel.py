@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from warnsim._jit import njit
-from warnsim.aeb import aeb_accel, aeb_released
+from warnsim.aeb import RELEASE_THW, aeb_accel, aeb_released
 from warnsim.idm import idm_scalar
 
 SAFE_B, BLIND_B, BRAKE_B, AEB_B = 0, 1, 2, 3
@@ -26,33 +26,35 @@ AEB_PARAMS_AT = 13
 
 
 @njit
-def leader(front: np.ndarray, rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray, k: int,
-           x: float) -> tuple[float, float]:
+def leader_index(front: np.ndarray, rear: np.ndarray, in_path: np.ndarray, k: int, x: float
+                 ) -> tuple[int, float]:
+    """(index, bumper gap) of the nearest predicted vehicle in the path at step ``k`` ahead of
+    an ego front at ``x``; ``(-1, inf)`` when the path is free."""
     gap = math.inf
-    v_lead = 0.0
+    lead = -1
     for j in range(front.shape[1]):
         if in_path[k, j] and front[k, j] > x:
             g = rear[k, j] - x
             if g < gap:
                 gap = g
-                v_lead = vp[k, j]
-    return gap, v_lead
+                lead = j
+    return lead, gap
 
 
 @njit
-def leader_accel(front: np.ndarray, rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray,
-                 a_now: np.ndarray, k: int, x: float, dt: float) -> float:
-    """The acceleration over the last step of the vehicle in the path at step ``k`` (``a_now``
-    at k = 0, as measured; 0 when the path is free)."""
-    gap = math.inf
-    a = 0.0
-    for j in range(front.shape[1]):
-        if in_path[k, j] and front[k, j] > x:
-            g = rear[k, j] - x
-            if g < gap:
-                gap = g
-                a = a_now[j] if k == 0 else (vp[k, j] - vp[k - 1, j]) / dt
-    return a
+def leader(front: np.ndarray, rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray, k: int,
+           x: float) -> tuple[float, float]:
+    j, gap = leader_index(front, rear, in_path, k, x)
+    return gap, (vp[k, j] if j >= 0 else 0.0)
+
+
+@njit
+def leader_accel(vp: np.ndarray, a_now: np.ndarray, j: int, k: int, dt: float) -> float:
+    """The acceleration over the last step of predicted vehicle ``j`` at step ``k``
+    (``a_now`` at k = 0, as measured; 0 for no vehicle)."""
+    if j < 0:
+        return 0.0
+    return a_now[j] if k == 0 else (vp[k, j] - vp[k - 1, j]) / dt
 
 
 @njit
@@ -69,9 +71,10 @@ def substep(x: float, v: float, behaviour: int, k: int, front: np.ndarray, rear:
     a_dec, accel_max, decel_max, dt = params[6], params[7], params[8], params[9]
     w_v, w_acc, v_des = params[10], params[11], params[12]
     if behaviour == AEB_B:
-        gap, v_lead = leader(front, rear, vp, in_path, k, x)
-        a_lead = leader_accel(front, rear, vp, in_path, a_now, k, x, dt)
-        a = aeb_accel(a_prev, v, gap, v_lead, a_lead, params[AEB_PARAMS_AT:])
+        j, gap = leader_index(front, rear, in_path, k, x)
+        v_lead = vp[k, j] if j >= 0 else 0.0
+        a = aeb_accel(a_prev, v, gap, v_lead, leader_accel(vp, a_now, j, k, dt),
+                      params[AEB_PARAMS_AT:])
     elif behaviour == SAFE_B:
         gap, v_lead = leader(front, rear, vp, in_path, k, x)
         a = idm_scalar(v, v_lead, gap, v0, T, s0, a_max_idm, b, delta)
@@ -98,7 +101,7 @@ def _step_branch(x: float, v: float, a_prev: float, behaviour: int, aeb_on: bool
     still on). A branch under ``AEB_B`` brakes until the AEB hands back, then acts SAFE."""
     if behaviour == AEB_B and aeb_on:
         gap, v_lead = leader(front, rear, vp, in_path, k, x)
-        if aeb_released(v, gap, v_lead, params[AEB_PARAMS_AT + 4]):
+        if aeb_released(v, gap, v_lead, params[AEB_PARAMS_AT + RELEASE_THW]):
             aeb_on = False
     b = SAFE_B if behaviour == AEB_B and not aeb_on else behaviour
     x1, v1, rew, hit = substep(x, v, b, k, front, rear, vp, in_path, params, a_prev, a_now)

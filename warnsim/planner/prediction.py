@@ -31,7 +31,7 @@ import numpy as np
 from warnsim.idm import idm_scalar
 from warnsim.scenario import Scenario
 from warnsim.scene import DANGEROUS, Scene
-from warnsim.script import ScriptRunner, TriggerView
+from warnsim.script import ScriptRunner, view_of
 
 if TYPE_CHECKING:
     from warnsim.planner.causal import CausalSettings
@@ -212,8 +212,9 @@ class Oracle(Predictor):
         order = np.argsort(-front[0], kind="stable")
         for k in range(steps):
             tk = t + k * dt
-            view = _predicted_view(ids, front[k], length, v[k],
-                                   scene.ego_s + scene.ego_v * k * dt, scene.ego_v)
+            # a trigger sees the predicted candidates, the ego at constant speed
+            view = view_of(ids, front[k], length, v[k], scene.ego_s + scene.ego_v * k * dt,
+                           scene.ego_v)
             y[k + 1] = y[k]
             for j in order:
                 if j in runners:
@@ -248,34 +249,6 @@ class Oracle(Predictor):
         if lane == self.sc.ego.lane or lane >= len(scene.lane_ys):
             return scene.ego_lane_y
         return scene.lane_ys[lane]
-
-
-def _predicted_view(ids: list[str], front: np.ndarray, length: np.ndarray, v: np.ndarray,
-                    ego_s: float, ego_v: float) -> TriggerView:
-    """A trigger's view of one predicted step (candidates only; the ego at constant speed)."""
-    index = {vid: i for i, vid in enumerate(ids)}
-
-    def gap(vid: str, to: str | None) -> float:
-        i = index.get(vid)
-        if i is None:
-            return math.inf
-        if to is None:
-            return float(front[i] - length[i] - ego_s) if front[i] > ego_s else math.inf
-        j = index.get(to)
-        if j is None or not front[j] > front[i]:
-            return math.inf
-        return float(front[j] - length[j] - front[i])
-
-    def closing(vid: str, to: str | None) -> float:
-        i = index.get(vid)
-        if i is None:
-            return 0.0
-        if to is None:
-            return float(ego_v - v[i])
-        j = index.get(to)
-        return 0.0 if j is None else float(v[i] - v[j])
-
-    return TriggerView(gap=gap, closing=closing, ego_s=ego_s)
 
 
 def make_predictor(name: str, scenario: Scenario, causal: CausalSettings | None = None,
