@@ -3,7 +3,7 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup run test lint protocols paper-causal
+.PHONY: setup run test lint protocols paper-causal robustness
 
 setup: $(VENV)/.installed
 
@@ -28,6 +28,11 @@ protocols: setup
 paper-causal: setup
 	$(BIN)/warnsim sweep runners/paper_causal.yaml --out results/paper_causal --resume
 	$(BIN)/warnsim report results/paper_causal
+
+# Model mismatch (runners/robustness.yaml: 28 800 episodes) into results/robustness/.
+robustness: setup
+	$(BIN)/warnsim sweep runners/robustness.yaml --out results/robustness --resume
+	$(BIN)/warnsim report results/robustness
 
 lint: setup
 	$(BIN)/ruff check .

@@ -71,7 +71,7 @@ class ReferenceSearch:
                 cmd = min(max(cmd, -m.decel_max, -v / dt), m.accel_max)
             else:
                 with np.errstate(invalid="ignore"):
-                    means = m.behaviour_means(v, gap, v_lead)
+                    means = m.behaviour_means(v, gap, v_lead, pred.leader_accel_at(k, x), a)
                 cmd = float(means[int(mode.behaviour)])
             x_new, v_new, applied = (float(q) for q in dynamics.step(x, v, cmd, dt))
             if contact is None:
@@ -195,7 +195,8 @@ def exhaustive_unobserved(ref: ReferenceSearch, worlds: list[tuple[Mode, float]]
             else:
                 blind_all &= mode.behaviour is Kind.BLIND
                 with np.errstate(invalid="ignore"):
-                    cmd = float(m.behaviour_means(v, gap, v_lead)[int(mode.behaviour)])
+                    cmd = float(m.behaviour_means(v, gap, v_lead, pred.leader_accel_at(k, x),
+                                                  a)[int(mode.behaviour)])
             x2, v2, applied = (float(q) for q in dynamics.step(x, v, cmd, dt))
             reward += float(trajectory_reward(v, applied, ref.cfg.reward))
             x, v, a = x2, v2, applied

@@ -6,7 +6,7 @@ The table is the place where every new feature adds its own bad inputs: a row is
 scenario, ``{OUT}`` a fresh output directory, ``{FILE}`` an existing plain file, ``{EXP:...}``
 an experiment file made from ``runners/smoke.yaml`` with the replacements given after the
 colon (``old=>new``, separated by ``|``), ``{DIR:...}`` a directory holding the given
-``episodes.csv`` text.
+``episodes.csv`` text, ``{PLUG}`` the test plug-ins' file ``tests/plugins/bad_methods.py``.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from warnsim.cli import main
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "sumo_scenarios" / "hard_brake" / "scenario.yaml"
 SMOKE = ROOT / "runners" / "smoke.yaml"
+PLUG = ROOT / "tests" / "plugins" / "bad_methods.py"
 RUN = ["run", "{S}", "--out", "{OUT}"]
 NONE = [*RUN, "--method", "none"]
 SWEEP = ["sweep", "{EXP:}", "--out", "{OUT}", "--workers", "1"]
@@ -30,7 +31,7 @@ CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
     ("missing scenario", ["run", "{OUT}/nope.yaml", "--method", "none", "--out", "{OUT}"], 2,
      ("nope.yaml: file not found",)),
     ("unknown method", [*RUN, "--method", "magic"], 2,
-     ("--method magic", "unknown method 'magic'; available: none, schedule")),
+     ("--method:", "unknown method 'magic'; available: none, schedule")),
     ("argparse: gap not a number", [*NONE, "--gap", "abc"], 2, ("--gap", "invalid float")),
     ("argparse: missing --out", ["run", "{S}", "--method", "none"], 2, ("--out",)),
     ("run --out is a file", [*NONE[:3], "{FILE}", *NONE[4:]], 2, ("--out", "not a directory")),
@@ -204,6 +205,75 @@ CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
     ("scripted vehicle type", [*NONE, "--set",
                                "scenario.scripted=[{id: s, lane: 1, offset: 90, vtype: bus}]"],
      2, ("scripted.0.vtype", "unknown vehicle type 'bus'")),
+    # --- driver presets, the human car following, the simulated drivers apart (truth)
+    ("unknown preset", [*NONE, "--set", "driver.preset=textbook"], 2,
+     ("driver.preset", "must be one of paper, literature")),
+    ("unknown preset of the drivers", [*NONE, "--set", "truth.driver.preset=textbook"], 2,
+     ("truth.driver.preset", "must be one of paper, literature")),
+    ("unknown car following", [*NONE, "--set", "driver.car_following=gipps"], 2,
+     ("driver.car_following", "must be one of idm, idm_cah")),
+    ("coolness above 1", [*NONE, "--set", "driver.cah_coolness=1.5"], 2,
+     ("driver.cah_coolness", "must be in [0, 1]")),
+    ("zero jerk limit", [*NONE, "--set", "driver.jerk_max=0"], 2,
+     ("driver.jerk_max", "must be in (0, inf)")),
+    ("non-responder share above 1", [*NONE, "--set", "driver.non_responder_share=1.2"], 2,
+     ("driver.non_responder_share", "must be in [0, 1]")),
+    ("negative brake deceleration", [*NONE, "--set", "driver.brake_decel=-4"], 2,
+     ("driver.brake_decel", "must be a finite number >= 0")),
+    ("zero brake deceleration", [*NONE, "--set", "driver.brake_decel=0"], 2,
+     ("driver.brake_decel", "positive nominal")),
+    ("truth: an unknown section", [*NONE, "--set", "truth.planner={horizon: 3}"], 2,
+     ("truth.planner", "unknown key; allowed: driver, idm, transition")),
+    ("truth: not a mapping", [*NONE, "--set", "truth=3"], 2,
+     ("truth", "must be a mapping of driver, idm, transition")),
+    ("truth: a bad value", [*NONE, "--set", "truth.driver.T_D=-1"], 2,
+     ("truth.driver.T_D", "must be a finite number >= 0")),
+    ("truth: an unknown key", [*NONE, "--set", "truth.driver.reaction=1"], 2,
+     ("truth.driver.reaction", "unknown key")),
+    ("truth: a transition row", [*NONE, "--set", "truth.transition.SAFE.alarm={SAFE: 0.5}"], 2,
+     ("truth.transition.SAFE.alarm", "must sum to 1")),
+    ("experiment: a bad preset",
+     [*SWEEP[:1], "{EXP:methods: [=>set: {driver.preset: textbook}\nmethods: [}",
+      *SWEEP[2:]], 2, ("driver.preset", "must be one of paper, literature")),
+    # --- plug-in methods
+    ("plug-in: no module", [*RUN, "--method", "no_such_pkg.mod:X"], 2,
+     ("--method", "cannot import module 'no_such_pkg.mod'",)),
+    ("plug-in: no file", [*RUN, "--method", "{OUT}/nope.py:X"], 2, ("nope.py not found",)),
+    ("plug-in: no class", [*RUN, "--method", "{PLUG}:Missing"], 2,
+     ("has no attribute 'Missing'",)),
+    ("plug-in: not a method", [*RUN, "--method", "{PLUG}:NotAMethod"], 2,
+     ("not a subclass of warnsim.methods.WarningMethod",)),
+    ("plug-in: a function", [*RUN, "--method", "{PLUG}:not_a_class"], 2,
+     ("not a subclass of warnsim.methods.WarningMethod",)),
+    ("plug-in: abstract", [*RUN, "--method", "{PLUG}:Abstract"], 2,
+     ("does not implement decide",)),
+    ("plug-in: no name", [*RUN, "--method", "{PLUG}:NoName"], 2, ("must set name = '...'",)),
+    ("plug-in: a built-in's name", [*RUN, "--method", "{PLUG}:Builtin"], 2,
+     ("name 'pomdp' is a built-in method's",)),
+    ("plug-in: a file that does not import", [*RUN, "--method", "{FILE}:X"], 2,
+     ("cannot import module",)),
+    ("experiment: an unknown plug-in",
+     [*SWEEP[:1], "{EXP:methods: [pomdp, rule_reissue]=>methods: [pomdp, {PLUG}:Nope]}",
+      *SWEEP[2:]], 2, ("methods.1", "has no attribute 'Nope'")),
+    ("experiment: two methods, one name",
+     [*SWEEP[:1], "{EXP:methods: [pomdp, rule_reissue]=>methods: [{PLUG}:Quiet, {PLUG}:Twin]}",
+      *SWEEP[2:]], 2, ("methods.1", "is named 'quiet_text', as methods.0 is")),
+    # --- SUMO's outputs, the TraCI backend, the GUI, schemas
+    ("unknown SUMO output", [*NONE, "--sumo-output", "fcd,emissions"], 2,
+     ("--sumo-output fcd,emissions", "unknown output 'emissions'", "fcd, ssm, collision")),
+    ("a SUMO output twice", [*NONE, "--sumo-output", "fcd,fcd"], 2, ("given twice",)),
+    ("unknown backend", [*NONE, "--backend", "jupedsim"], 2, ("invalid choice",)),
+    ("the GUI without TraCI", [*NONE, "--gui"], 2, ("--gui needs --backend traci",)),
+    ("a negative GUI delay", [*NONE, "--backend", "traci", "--gui", "--gui-delay", "-5"], 2,
+     ("--gui-delay must be >= 0",)),
+    ("sweep: unknown SUMO output", [*SWEEP, "--sumo-output", "xml"], 2,
+     ("unknown output 'xml'",)),
+    ("sweep: negative output replicates", [*SWEEP, "--sumo-output", "fcd",
+                                           "--sumo-output-replicates", "-1"], 2,
+     ("--sumo-output-replicates must be >= 0",)),
+    ("unknown schema", ["schema", "protocol"], 2, ("invalid choice",)),
+    ("schema into a directory", ["schema", "config", "--out", "{DIR:a,b\n}"], 2,
+     ("is a directory",)),
     # --- protocol families
     ("a family without its case", [*NONE[:1], "{FAM:}", *NONE[2:]], 2,
      ("name a case as nuisance.yaml#CASE", "steady_following")),
@@ -246,7 +316,7 @@ def _expand(arg: str, tmp: Path) -> str:
     text = arg.replace("{S}", str(SCENARIO)).replace("{OUT}", str(out))
     afile = tmp / "afile.yaml"
     afile.write_text("a: [unclosed\n")
-    text = text.replace("{FILE}", str(afile))
+    text = text.replace("{FILE}", str(afile)).replace("{PLUG}", str(PLUG))
     m = re.fullmatch(r"\{FAM:(.*)\}(#.*)?", text, flags=re.S)
     if m:
         fam = ROOT / "sumo_scenarios" / "protocols" / "nuisance.yaml"

@@ -66,7 +66,7 @@ def test_out_of_range_values(tmp_path: Path) -> None:
         tmp_path, "driver: {likelihood_sigma: -0.3}")
     assert "planner.Th_safety: must be in [0, 1], got 1.5" in error_of(
         tmp_path, "planner: {Th_safety: 1.5}")
-    assert "driver.T_D: must be a finite number >= 0 seconds" in error_of(
+    assert "driver.T_D: must be a finite number >= 0" in error_of(
         tmp_path, "driver: {T_D: -1}")
     assert "driver.T_R.std: must be a finite number >= 0" in error_of(
         tmp_path, "driver: {T_R: {dist: normal, mean: 1, std: -1, low: 0, high: 2}}")

@@ -132,3 +132,16 @@ def test_one_case_of_a_family_by_name(tmp_path: Path) -> None:
                    "methods: [none]\n")
     e = load_experiment(exp)
     assert len(e.scenarios) == 1 and e.episodes()[0].scenario == "nhtsa_fcw.lvd"
+
+
+@pytest.mark.parametrize("path", CASES, ids=[c.split("/")[-1] for c in CASES])
+def test_every_case_dumps_to_yaml(path: str) -> None:
+    """What a sweep's fingerprint and ``warnsim run``'s ``scenario.yaml`` write: every case's
+    resolved scenario dumps (scripted vehicles and manoeuvres included) and names its parts."""
+    from warnsim.config import dump_yaml
+
+    sc = load_scenario(path)
+    text = dump_yaml(sc)
+    assert sc.name in text
+    if sc.scripted.vehicles:
+        assert "scripted:" in text and sc.scripted.vehicles[0].id in text

@@ -22,8 +22,10 @@ from warnsim.warning import WarningLevel
 PREDICTORS = ("oracle", "constant_velocity", "constant_acceleration")
 
 
-def searchers(horizon: int, T_D_steps: int = 10, T_R_steps: int = 10):
-    cfg = load_config(None, {"reward.v_desire": 11.0, "planner.horizon": horizon})
+def searchers(horizon: int, T_D_steps: int = 10, T_R_steps: int = 10,
+              overrides: dict | None = None):
+    cfg = load_config(None, {"reward.v_desire": 11.0, "planner.horizon": horizon,
+                             **(overrides or {})})
     model = DriverModel.from_config(cfg, 11.0, 0.1)
     space = ModeSpace(T_D_steps, T_R_steps)
     tm = TransitionModel(cfg.transition, space)
@@ -55,6 +57,29 @@ def test_fast_search_equals_the_reference_on_200_random_scenes() -> None:
                                        err_msg=f"scene {i}, root {space.modes[r]}")
             nontrivial += int(np.argmax(q_ref) != 0)
     assert nontrivial >= 40, "the scenes must make warnings matter"
+
+
+def test_fast_search_equals_the_reference_for_the_literature_driver() -> None:
+    """IDM + CAH (the leader's acceleration: measured at the root, predicted after), the
+    jerk limit from the ego's last acceleration, the sourced BRAKE: the kernel and the plain
+    reference agree."""
+    rng = np.random.default_rng(14)
+    fast, ref, space = searchers(10, 9, 10, {"driver.preset": "literature"})
+    by_paper = searchers(10, 9, 10)[0]
+    assert fast.params[-3:].tolist() == [1.0, 0.99, 12.65]
+    differs = 0
+    for i in range(100):
+        scene, pred = dangerous_scene(rng, 10)
+        a0 = float(rng.uniform(-6.0, 1.5))
+        roots = [space.index[BLIND], int(rng.integers(len(space)))]
+        q_fast, _ = fast.q_values(scene.ego_s, scene.ego_v, pred, roots, a0)
+        for row, r in zip(q_fast, roots, strict=True):
+            q_ref = ref.q_values(space.modes[r], scene.ego_s, scene.ego_v, pred, a0)
+            np.testing.assert_allclose(row, q_ref, rtol=1e-9, atol=1e-9,
+                                       err_msg=f"scene {i}, root {space.modes[r]}")
+        paper, _ = by_paper.q_values(scene.ego_s, scene.ego_v, pred, roots, a0)
+        differs += int(not np.allclose(paper, q_fast))
+    assert differs >= 50, "the literature driver must change the planner's values"
 
 
 @pytest.mark.parametrize("horizon", [3, 4])

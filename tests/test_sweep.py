@@ -98,9 +98,9 @@ def _failing_on(monkeypatch: pytest.MonkeyPatch, bad: Callable[[EpisodeSpec], No
     inherit the patch."""
     real = warnsim.sweep.run_one
 
-    def run_one(exp: Experiment, spec: EpisodeSpec, steps_dir: str | None) -> dict:
+    def run_one(exp: Experiment, spec: EpisodeSpec, outputs=None) -> dict:
         bad(spec)
-        return real(exp, spec, steps_dir)
+        return real(exp, spec, outputs)
 
     monkeypatch.setattr(warnsim.sweep, "run_one", run_one)
 

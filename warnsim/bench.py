@@ -32,7 +32,8 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     ``sumo_start``: starting and closing SUMO alone, part of every episode; ``bare_sumo``: the
     same episode in SUMO with no Python logic (start, the insertion step and 80 steps, close),
     the floor ``none_vs_bare_sumo`` and ``pomdp_vs_bare_sumo`` are measured against (issue 17:
-    the figures that count).
+    the figures that count); ``traci_full``: the ``full`` episode with ``--backend traci``
+    (the ``sumo`` binary over a socket), and ``traci_vs_libsumo`` its time over libsumo's.
     """
     import libsumo
 
@@ -62,6 +63,15 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
         if i >= warmup and not r.summary["collided"]:
             pomdp_times.append(time.perf_counter() - t0)
     out["pomdp"] = _stats(pomdp_times)
+    traci_times = []  # the same full episodes over TraCI (the sumo binary of eclipse-sumo)
+    cfg = load_config(None, {"driver.initial_mode": "safe"})
+    for i in range(2 + max(10, n // 10)):
+        t0 = time.perf_counter()
+        run_episode(sc, cfg, make_method("none"), seed=i, record_steps=False, backend="traci")
+        if i >= 2:
+            traci_times.append(time.perf_counter() - t0)
+    out["traci_full"] = _stats(traci_times)
+    out["traci_vs_libsumo"] = out["traci_full"]["p50_ms"] / out["full"]["p50_ms"]
     world = SumoWorld(sc, 0)
     args = world.args(world._write_vehicles())
     times, bare = [], []
@@ -226,6 +236,8 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                               "bare_sumo_p50_ms": res["bare_sumo"]["p50_ms"],
                               "none_vs_bare_sumo": res["none_vs_bare_sumo"],
                               "pomdp_vs_bare_sumo": res["pomdp_vs_bare_sumo"],
+                              "traci_full_p50_ms": res["traci_full"]["p50_ms"],
+                              "traci_vs_libsumo": res["traci_vs_libsumo"],
                               "episodes_per_s_full": res["episodes_per_s_full"]}))
         else:
             f, b, s = res["full"], res["blind"], res["sumo_start"]
@@ -243,6 +255,9 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                   f"logic): p50 {res['bare_sumo']['p50_ms']:.2f} ms")
             print(f"  none_vs_bare_sumo {res['none_vs_bare_sumo']:.2f}, pomdp_vs_bare_sumo "
                   f"{res['pomdp_vs_bare_sumo']:.2f}")
+            print(f"  the full episode over TraCI (--backend traci): p50 "
+                  f"{res['traci_full']['p50_ms']:.1f} ms, {res['traci_vs_libsumo']:.1f}x "
+                  "libsumo")
         return 0
     if what == "planner":
         res = bench_planner(n or 1000)

@@ -65,9 +65,16 @@ def _cmd_run(ns: argparse.Namespace) -> int:
     try:
         method = make_method(ns.method, **options)
     except UnknownMethodError as exc:
-        raise UsageError(f"--method {ns.method}: {exc}") from None
-    result = run_episode(scenario, cfg, method, seed=ns.seed)
+        raise UsageError(f"--method: {exc}") from None
+    kinds = _sumo_outputs(ns.sumo_output)
+    if ns.gui and ns.backend != "traci":
+        raise UsageError("--gui needs --backend traci (sumo-gui is driven over TraCI)")
+    if not ns.gui_delay >= 0:
+        raise UsageError(f"--gui-delay must be >= 0 ms, got {ns.gui_delay}")
     out.mkdir(parents=True, exist_ok=True)
+    result = run_episode(scenario, cfg, method, seed=ns.seed, backend=ns.backend, gui=ns.gui,
+                         gui_delay_ms=ns.gui_delay,
+                         sumo_outputs={k: str((out / f"{k}.xml").resolve()) for k in kinds})
     write_steps(out / "steps.csv", result)
     write_episodes(out / "episodes.csv", [result.summary])
     if result.decisions:
@@ -86,6 +93,22 @@ def _cmd_run(ns: argparse.Namespace) -> int:
     return 0
 
 
+def _sumo_outputs(text: str | None) -> tuple[str, ...]:
+    """``--sumo-output fcd,ssm,collision`` -> the kinds, checked."""
+    from warnsim.sumo_world import SUMO_OUTPUTS
+
+    if text is None:
+        return ()
+    kinds = tuple(k.strip() for k in text.split(","))
+    for k in kinds:
+        if k not in SUMO_OUTPUTS:
+            raise UsageError(f"--sumo-output {text}: unknown output {k!r}; allowed: "
+                             f"{', '.join(SUMO_OUTPUTS)} (comma-separated)")
+    if len(set(kinds)) != len(kinds):
+        raise UsageError(f"--sumo-output {text}: an output is given twice")
+    return kinds
+
+
 def _cmd_sweep(ns: argparse.Namespace) -> int:
     from warnsim.sweep import run_cli
 
@@ -97,9 +120,14 @@ def _cmd_sweep(ns: argparse.Namespace) -> int:
         raise UsageError("--scheduler is only for --executor dask")
     if not ns.connect_timeout > 0:
         raise UsageError(f"--connect-timeout must be > 0 s, got {ns.connect_timeout}")
+    kinds = _sumo_outputs(ns.sumo_output)
+    if ns.sumo_output_replicates < 0:
+        raise UsageError(f"--sumo-output-replicates must be >= 0, got "
+                         f"{ns.sumo_output_replicates}")
     _out_dir(ns.out)
     return run_cli(ns.experiment, ns.out, ns.workers, ns.executor, ns.scheduler, ns.seeds,
-                   ns.resume, ns.steps, ns.connect_timeout)
+                   ns.resume, ns.steps, ns.connect_timeout, kinds, ns.sumo_output_replicates,
+                   ns.backend)
 
 
 def _cmd_report(ns: argparse.Namespace) -> int:
@@ -121,10 +149,35 @@ def _cmd_bench(ns: argparse.Namespace) -> int:
     return run(ns.what, ns.json, ns.n)
 
 
+def _cmd_schema(ns: argparse.Namespace) -> int:
+    import json
+
+    from warnsim.schema import schema
+
+    text = json.dumps(schema(ns.kind), indent=2, sort_keys=False) + "\n"
+    if ns.out is None:
+        sys.stdout.write(text)
+    else:
+        out = Path(ns.out)
+        if out.is_dir():
+            raise UsageError(f"--out {ns.out}: is a directory; give a file name")
+        out.write_text(text)
+        print(f"schema {ns.kind} -> {out}")
+    return 0
+
+
 def _cmd_config(ns: argparse.Namespace) -> int:
     cfg = load_config(ns.config, _overrides(ns.set))
     sys.stdout.write(dump_yaml(cfg))
     return 0
+
+
+def _sumo_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--backend", choices=["libsumo", "traci"], default="libsumo",
+                   help="libsumo (SUMO in this process, the default) or traci (the sumo "
+                   "binary of the eclipse-sumo package over a socket): the same results")
+    p.add_argument("--sumo-output", metavar="KINDS", help="also write SUMO's own outputs, "
+                   "comma-separated: fcd (trajectories), ssm (the ego's SSM device), collision")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -141,7 +194,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="run one closed-loop episode in SUMO")
     p.add_argument("scenario", metavar="SCENARIO_YAML")
-    p.add_argument("--method", required=True, help="warning method (none, schedule, ...)")
+    p.add_argument("--method", required=True, help="warning method: a built-in name (none, "
+                   "schedule, pomdp, ...), an installed plug-in's name, package.module:Class "
+                   "or path/to/file.py:Class")
     p.add_argument("--gap", type=float, help="d_gap in m (default: the scenario's)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="output directory")
@@ -149,6 +204,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override by dotted path; scenario.* paths go to the scenario")
     p.add_argument("--schedule", help="for --method schedule: TIME:WARNING[,TIME:WARNING...]")
+    _sumo_options(p)
+    p.add_argument("--gui", action="store_true", help="watch the episode in sumo-gui (needs "
+                   "--backend traci and the eclipse-sumo package: pip install 'warnsim[gui]')")
+    p.add_argument("--gui-delay", type=float, default=100.0, metavar="MS",
+                   help="with --gui: real milliseconds per simulation step (default 100)")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("sweep", help="run every episode of an experiment YAML")
@@ -163,7 +223,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", action="store_true", help="also write each episode's steps.csv")
     p.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
                    help="with --scheduler: seconds to wait for the scheduler (default 10)")
+    _sumo_options(p)
+    p.add_argument("--sumo-output-replicates", type=int, default=1, metavar="N",
+                   help="with --sumo-output: the first N replicates of every cell keep them, in "
+                   "OUT/sumo/ (default 1)")
     p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser("schema", help="the JSON Schema of a YAML file kind, for editors")
+    p.add_argument("kind", choices=["config", "scenario", "family", "experiment"])
+    p.add_argument("--out", help="write it to this file (default: stdout)")
+    p.set_defaults(func=_cmd_schema)
 
     p = sub.add_parser("report", help="summary tables and figures of a sweep")
     p.add_argument("dir", metavar="DIR", help="a sweep's output directory")

@@ -96,7 +96,7 @@ def _f(default: Any, doc: str, lo: float | None = None, hi: float | None = None,
 
 @dataclass(frozen=True)
 class Population:
-    """A per-driver parameter (seconds), fixed within an episode and drawn once per episode.
+    """A per-driver parameter (seconds; m/s^2 for ``brake_decel``), drawn once per episode.
 
     YAML: a number (a population of one), or a mapping with ``dist`` one of
     ``fixed`` (``value``), ``uniform`` (``low``, ``high``), ``normal`` (``mean``, ``std``,
@@ -171,11 +171,11 @@ class Population:
         if _is_number(value):
             v = float(value)
             if not math.isfinite(v) or v < 0:
-                raise where.error(f"must be a finite number >= 0 seconds, got {value!r}")
+                raise where.error(f"must be a finite number >= 0, got {value!r}")
             return cls.fixed(v)
         if not isinstance(value, Mapping):
             raise where.error(
-                f"must be a number of seconds or a mapping with 'dist' in {sorted(cls.KEYS)}, "
+                f"must be a number or a mapping with 'dist' in {sorted(cls.KEYS)}, "
                 f"got {_tname(value)}"
             )
         dist = value.get("dist")
@@ -326,6 +326,23 @@ class TransitionTable:
     def to_yaml(self) -> Any:
         return {row: {w: dict(d) for w, d in ws} for row, ws in self.rows}
 
+    def with_non_responders(self, share: float) -> TransitionTable:
+        """This table with ``share`` of every text, voice and alarm outcome replaced by the
+        warning being missed (UNCHANGED); ``share == 0`` is the table itself."""
+        if share == 0.0:
+            return self
+        rows = []
+        for row, ws in self.rows:
+            entries = []
+            for w, dist in ws:
+                if w in ("text", "voice", "alarm"):
+                    out = {t: (1.0 - share) * p for t, p in dist}
+                    out["UNCHANGED"] = out.get("UNCHANGED", 0.0) + share
+                    dist = tuple(sorted((t, p) for t, p in out.items() if p > 0.0))
+                entries.append((w, dist))
+            rows.append((row, tuple(entries)))
+        return TransitionTable(tuple(rows))
+
 
 @functools.cache
 def _load_default_transition() -> TransitionTable:
@@ -369,6 +386,22 @@ class InitialMode(StrEnum):
 
     blind = "blind"
     safe = "safe"
+
+
+class DriverPreset(StrEnum):
+    """A set of the driver's values (``driver``, ``idm``, ``transition``) under a file's own:
+    ``paper`` the paper's (the defaults), ``literature`` the published figures of
+    ``warnsim/data/presets/literature.yaml`` (sources in ``literature.sources.yaml``)."""
+
+    paper = "paper"
+    literature = "literature"
+
+
+class CarFollowing(StrEnum):
+    """The attentive driver's car following (SAFE's action mean)."""
+
+    idm = "idm"
+    idm_cah = "idm_cah"
 
 
 class Predictor(StrEnum):
@@ -420,8 +453,27 @@ class DriverParams:
     action_noise_sigma: float = _f(0.1, "std of the ground-truth action noise, m/s^2", lo=0.0)
     likelihood_sigma: float = _f(0.3, "std of the estimator's Gaussian likelihood, m/s^2", lo=0.0,
                                  lo_open=True)
-    a_decelerate: float = _f(-4.0, "BRAKE's fixed acceleration, m/s^2 (negative)", hi=0.0,
-                             hi_open=True)
+    a_decelerate: float = _f(-4.0, "BRAKE's acceleration, m/s^2 (negative); the planner's and "
+                                   "the estimator's", hi=0.0, hi_open=True)
+    preset: DriverPreset = _f(DriverPreset.paper, "values of driver, idm and transition that this "
+                              "file's own override: paper (the defaults) or literature "
+                              "(warnsim/data/presets/literature.yaml, every number sourced)")
+    car_following: CarFollowing = _f(CarFollowing.idm, "SAFE's car following: idm (the paper's "
+                                     "eq. 1) or idm_cah (IDM + constant-acceleration heuristic, "
+                                     "Kesting, Treiber & Helbing 2010: no over-braking when a gap "
+                                     "shrinks suddenly, e.g. a cut-in)")
+    cah_coolness: float = _f(0.99, "coolness c of idm_cah (Kesting et al. 2010: 0.99; 0 is the "
+                             "IDM)", lo=0.0, hi=1.0)
+    jerk_max: float | None = _f(None, "how fast the driver's braking builds up, m/s^3: an action "
+                                "mean is at most jerk_max * step below the last applied "
+                                "acceleration (releasing is free); null: no limit (the paper)",
+                                lo=0.0, lo_open=True)
+    brake_decel: Population | None = _f(None, "per-driver magnitude of BRAKE's deceleration, "
+                                        "m/s^2, drawn once per driver (ground truth only; the "
+                                        "models use a_decelerate); null: -a_decelerate")
+    non_responder_share: float = _f(0.0, "share of drivers who never respond to text, voice or "
+                                    "alarm (drawn once per driver); the models mix it into "
+                                    "every warning's transition", lo=0.0, hi=1.0)
 
     def __post_init__(self) -> None:
         for name in ("T_D", "T_R"):
@@ -429,6 +481,9 @@ class DriverParams:
             if pop.upper > MAX_DRIVER_TIME_S:
                 raise ConfigError("config", name, f"draws up to {pop.upper:g} s; at most "
                                   f"{MAX_DRIVER_TIME_S:g} s are allowed")
+        if self.brake_decel is not None and self.brake_decel.nominal <= 0.0:
+            raise ConfigError("config", "brake_decel", "must have a positive nominal value "
+                              "(a deceleration magnitude, m/s^2)")
 
 
 @dataclass(frozen=True)
@@ -595,6 +650,117 @@ class BaselineParams:
     rule_alpha: RuleAlphas = _f(RuleAlphas(), "alpha_w per level")
 
 
+TRUTH_SECTIONS = ("driver", "idm", "transition")
+"""The sections of a configuration that describe the human driver: a preset sets them, and
+``truth`` may give the simulated drivers other values than the models believe."""
+
+
+@dataclass(frozen=True)
+class Truth:
+    """The simulated (ground-truth) drivers where they differ from the planners' and the
+    estimator's model of them: a partial ``driver`` / ``idm`` / ``transition`` document laid
+    over the model's sections (``driver.preset`` here first replaces all three with that
+    preset's). Empty: the drivers are what the models believe."""
+
+    doc: tuple[tuple[str, Any], ...] = ()
+
+    @classmethod
+    def from_yaml(cls, value: Any, where: Where) -> Truth:
+        if value is None:
+            value = {}
+        if not isinstance(value, Mapping):
+            raise where.error(f"must be a mapping of {', '.join(TRUTH_SECTIONS)}, got "
+                              f"{_tname(value)}")
+        for key, sub in value.items():
+            if key not in TRUTH_SECTIONS:
+                raise where.child(str(key)).error(
+                    f"unknown key; allowed: {', '.join(TRUTH_SECTIONS)}")
+            if sub is not None and not isinstance(sub, Mapping):
+                raise where.child(key).error(f"must be a mapping, got {_tname(sub)}")
+        return cls(tuple((k, _freeze(value[k] or {})) for k in TRUTH_SECTIONS if k in value))
+
+    def to_yaml(self) -> Any:
+        return {k: _thaw(v) for k, v in self.doc}
+
+    @property
+    def plain(self) -> dict[str, Any]:
+        return self.to_yaml()
+
+
+def _freeze(v: Any) -> Any:
+    if isinstance(v, Mapping):
+        return tuple((k, _freeze(x)) for k, x in v.items())
+    if isinstance(v, list):
+        return ("__list__", tuple(_freeze(x) for x in v))
+    return v
+
+
+def _thaw(v: Any) -> Any:
+    if isinstance(v, tuple) and len(v) == 2 and v[0] == "__list__":
+        return [_thaw(x) for x in v[1]]
+    if isinstance(v, tuple):
+        return {k: _thaw(x) for k, x in v}
+    return v
+
+
+PRESET_DIR = Path(__file__).parent / "data" / "presets"
+
+
+@functools.cache
+def _preset_file(name: str) -> dict[str, Any]:
+    path = PRESET_DIR / f"{name}.yaml"
+    data = read_yaml(path) if path.is_file() else {}
+    return data or {}
+
+
+def preset_doc(name: str) -> dict[str, Any]:
+    """The full ``driver`` / ``idm`` / ``transition`` sections of preset ``name``: the
+    defaults with the preset file's values laid over them."""
+    base = {sec: to_plain(_default_of(Config, sec)) for sec in TRUTH_SECTIONS}
+    doc = deep_merge(base, _preset_file(name))
+    doc["driver"]["preset"] = name
+    return doc
+
+
+def deep_merge(base: Mapping[str, Any], top: Mapping[str, Any], path: str = "") -> dict[str, Any]:
+    """``top`` laid over ``base``: mappings merge key by key, except a population (a mapping
+    with ``dist``) and one warning's distribution of a transition row (``transition.ROW.W``),
+    which ``top`` replaces whole."""
+    out = _deepcopy(base)
+    for key, value in top.items():
+        if path == "transition" and isinstance(key, str):
+            key = key.upper()  # rows are named in any case (the loader's rule)
+        here = f"{path}.{key}" if path else str(key)
+        old = out.get(key)
+        leaf = here.count(".") >= 2 and here.startswith("transition.")
+        if (isinstance(value, Mapping) and isinstance(old, Mapping) and "dist" not in value
+                and not leaf):
+            out[key] = deep_merge(old, value, here)
+        else:
+            out[key] = _deepcopy(value)
+    return out
+
+
+def _preset_name(data: Mapping[str, Any], overrides: Mapping[str, Any]) -> Any:
+    """The ``driver.preset`` that ``overrides`` or ``data`` asks for (``None``: none)."""
+    for key, value in reversed(list(overrides.items())):
+        if key == "driver.preset":
+            return value
+        if key == "driver" and isinstance(value, Mapping) and "preset" in value:
+            return value["preset"]
+    driver = data.get("driver")
+    if isinstance(driver, Mapping):
+        return driver.get("preset")
+    return None
+
+
+def _check_preset(name: Any, where: Where) -> str:
+    allowed = [p.value for p in DriverPreset]
+    if not isinstance(name, str) or name not in allowed:
+        raise where.error(f"must be one of {', '.join(allowed)}, got {name!r}")
+    return name
+
+
 @dataclass(frozen=True)
 class Config:
     """The whole configuration of a run."""
@@ -610,8 +776,13 @@ class Config:
     causal: CausalParams = _f(CausalParams(), "the causal predictor")
     takeover: TakeoverParams = _f(TakeoverParams(), "what a take-over does")
     baselines: BaselineParams = _f(BaselineParams(), "TTC and rule-based baselines")
+    truth: Truth = _f(Truth(), "the simulated drivers where they differ from the models' "
+                      "belief: a partial driver / idm / transition document (truth.driver."
+                      "preset first sets all three); empty: the drivers are as believed")
 
     def __post_init__(self) -> None:
+        if self.truth.doc:
+            object.__setattr__(self, "_truth_config", self._build_truth())
         ttc = self.baselines.ttc
         if not ttc.text >= ttc.voice >= ttc.alarm >= ttc.takeover:
             raise ConfigError("config", "baselines.ttc",
@@ -622,6 +793,32 @@ class Config:
             raise ConfigError("config", "baselines.rule_alpha",
                               "alphas must not fall with severity: text <= voice <= alarm <= "
                               "takeover")
+
+    def _build_truth(self) -> Config:
+        truth = self.truth.plain
+        doc = {k: v for k, v in to_plain(self).items() if k != "truth"}
+        name = (truth.get("driver") or {}).get("preset")
+        if name is not None:
+            name = _check_preset(name, Where("config", "truth.driver.preset"))
+            doc.update(preset_doc(name))
+        doc = deep_merge(doc, truth)
+        try:
+            return _build_dataclass(Config, doc, Where("config", ""))
+        except ConfigError as exc:
+            raise ConfigError("config", f"truth.{exc.path}", exc.reason) from None
+
+    @property
+    def truth_config(self) -> Config:
+        """The configuration of the simulated drivers: this one with ``truth`` laid over its
+        driver sections (itself when ``truth`` is empty)."""
+        return getattr(self, "_truth_config", self)
+
+    @functools.cached_property
+    def model_transition(self) -> TransitionTable:
+        """The transition table the estimator and the planners use: ``transition`` with
+        ``driver.non_responder_share`` of every text, voice and alarm outcome sent back to
+        the row's ``none`` outcome (a per-warning mixture of the population)."""
+        return self.transition.with_non_responders(self.driver.non_responder_share)
 
 
 # --------------------------------------------------------------------------- strict loader
@@ -817,6 +1014,10 @@ def build_config(data: Any, source: str = "config",
     if not isinstance(data, Mapping):
         raise ConfigError(source, "", f"top level must be a mapping, got {_tname(data)}")
     try:
+        name = _preset_name(data, overrides)
+        if name is not None:
+            data = deep_merge(preset_doc(_check_preset(name, Where(source, "driver.preset"))),
+                              data)
         merged = apply_overrides(_with_custom_defaults(data, overrides), overrides)
     except ConfigError as exc:
         raise override_error(exc, overrides, origins) from None

@@ -15,7 +15,7 @@ import numpy as np
 
 from warnsim.aeb import RELEASE_THW, aeb_accel, aeb_released
 from warnsim.config import Config, IdmParams
-from warnsim.idm import idm_accel, idm_accel_scalar
+from warnsim.idm import idm_accel, idm_accel_scalar, idm_cah_scalar
 from warnsim.modes import BLIND, SAFE, Mode, ModeSpace
 from warnsim.transition import TransitionModel
 from warnsim.warning import WarningLevel
@@ -42,12 +42,24 @@ class DriverModel:
     accel_max: float
     decel_max: float
     step_length: float
+    cah: bool = False
+    coolness: float = 0.99
+    jerk_max: float = math.inf
 
     @classmethod
     def from_config(cls, cfg: Config, v_desire: float, step_length: float) -> DriverModel:
         v0 = cfg.idm.v0 if cfg.idm.v0 is not None else v_desire
-        return cls(dataclasses.replace(cfg.idm, v0=v0), cfg.driver.a_decelerate,
-                   cfg.vehicle.accel_max, cfg.vehicle.decel_max, step_length)
+        d = cfg.driver
+        return cls(dataclasses.replace(cfg.idm, v0=v0), d.a_decelerate,
+                   cfg.vehicle.accel_max, cfg.vehicle.decel_max, step_length,
+                   d.car_following.value == "idm_cah", d.cah_coolness,
+                   math.inf if d.jerk_max is None else d.jerk_max)
+
+    @property
+    def vector(self) -> tuple[float, float, float]:
+        """``(1 if idm_cah else 0, coolness, jerk_max)``: the car-following part of the
+        compiled kernels' parameter vector."""
+        return (float(self.cah), self.coolness, self.jerk_max)
 
     def clip(self, a: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Clip to the vehicle limits and to what the speed floor allows in one step."""
@@ -55,32 +67,54 @@ class DriverModel:
         return np.clip(a, lo, self.accel_max)
 
     def behaviour_means(self, v: np.ndarray | float, gap: np.ndarray | float,
-                        v_lead: np.ndarray | float) -> np.ndarray:
+                        v_lead: np.ndarray | float, a_lead: np.ndarray | float = 0.0,
+                        a_prev: np.ndarray | float | None = None) -> np.ndarray:
         """Action means, shape ``(..., 3)`` in the order SAFE, BLIND, BRAKE.
 
         ``v`` is the ego speed (m/s), ``gap`` the bumper gap to the vehicle in the ego's path
-        (m, ``np.inf`` when there is none) and ``v_lead`` that vehicle's speed; all broadcast.
-        SAFE follows that vehicle with IDM, BLIND drives as on a free road (paper eq. 1),
-        BRAKE applies ``a_decelerate`` (eq. 2).
+        (m, ``np.inf`` when there is none), ``v_lead`` and ``a_lead`` that vehicle's speed and
+        acceleration (the CAH's), ``a_prev`` the driver's applied acceleration of the last
+        step (the jerk limit's start; ``None``: no limit); all broadcast. SAFE follows that
+        vehicle with the IDM or the IDM + CAH, BLIND drives as on a free road (paper eq. 1),
+        BRAKE applies ``a_decelerate`` (eq. 2); with ``jerk_max`` a mean is at most
+        ``jerk_max * step_length`` below ``a_prev``.
         """
         v = np.asarray(v, dtype=float)
-        safe = idm_accel(v, v_lead, gap, self.idm)
+        if self.cah:
+            p, v0 = self.idm, self.idm.v0
+            safe = np.vectorize(lambda vv, vl, g, al: idm_cah_scalar(
+                vv, vl, g, al, v0, p.T, p.s0, p.a, p.b, p.delta, self.coolness),
+                otypes=[float])(v, v_lead, gap, a_lead)
+        else:
+            safe = idm_accel(v, v_lead, gap, self.idm)
         blind = idm_accel(v, v, np.inf, self.idm)
         safe, blind = np.broadcast_arrays(safe, blind)
         brake = np.full_like(safe, self.a_decelerate)
         means = np.stack([safe, blind, brake], axis=-1)
+        if a_prev is not None and math.isfinite(self.jerk_max):
+            floor = np.asarray(a_prev, dtype=float) - self.jerk_max * self.step_length
+            means = np.maximum(means, floor[..., None] if np.ndim(floor) else floor)
         return self.clip(means, v[..., None] if v.ndim else v)
 
-    def behaviour_means_scalar(self, v: float, gap: float, v_lead: float
-                               ) -> tuple[float, float, float]:
+    def behaviour_means_scalar(self, v: float, gap: float, v_lead: float, a_lead: float = 0.0,
+                               a_prev: float | None = None) -> tuple[float, float, float]:
         """:meth:`behaviour_means` for one scene, in plain floats (the closed loop's hot path)."""
         v0 = self.idm.v0
-        safe = idm_accel_scalar(v, v_lead, gap, self.idm, v0)  # type: ignore[arg-type]
+        if self.cah:
+            p = self.idm
+            safe = idm_cah_scalar(float(v), float(v_lead), float(gap), float(a_lead),
+                                  float(v0), p.T, p.s0, p.a, p.b, p.delta,  # type: ignore[arg-type]
+                                  self.coolness)
+        else:
+            safe = idm_accel_scalar(v, v_lead, gap, self.idm, v0)  # type: ignore[arg-type]
         blind = idm_accel_scalar(v, v, math.inf, self.idm, v0)  # type: ignore[arg-type]
+        brake = self.a_decelerate
+        if a_prev is not None and self.jerk_max < math.inf:
+            floor = a_prev - self.jerk_max * self.step_length
+            safe, blind, brake = max(safe, floor), max(blind, floor), max(brake, floor)
         lo = max(-self.decel_max, -v / self.step_length)
         hi = self.accel_max
-        return (min(max(safe, lo), hi), min(max(blind, lo), hi),
-                min(max(self.a_decelerate, lo), hi))
+        return (min(max(safe, lo), hi), min(max(blind, lo), hi), min(max(brake, lo), hi))
 
 
 def gaussian_loglik(a: float | np.ndarray, means: np.ndarray, sigma: float) -> np.ndarray:
@@ -111,20 +145,28 @@ class GroundTruthDriver:
         self.aeb: np.ndarray | None = None  # the AEB's parameters when a take-over is AEB
         self.aeb_active = False
         self.a_prev = 0.0
+        self.responds = True  # False: a non-responder, whom text, voice and alarm never reach
 
     @classmethod
     def from_config(cls, cfg: Config, model: DriverModel, rng: np.random.Generator
                     ) -> GroundTruthDriver:
-        """Draw this driver's ``T_D`` and ``T_R`` from the configured populations."""
+        """Draw this driver from the configured population (``cfg`` is the simulated
+        drivers' configuration, :attr:`Config.truth_config`; ``model`` built from it): its
+        ``T_D`` and ``T_R``, whether it responds to warnings, its BRAKE deceleration."""
         rng_pop, rng_rest = rng.spawn(2)
-        T_D = cfg.driver.T_D.sample(rng_pop)
-        T_R = cfg.driver.T_R.sample(rng_pop)
+        d = cfg.driver
+        T_D = d.T_D.sample(rng_pop)
+        T_R = d.T_R.sample(rng_pop)
+        responds = float(rng_pop.random()) >= d.non_responder_share
+        if d.brake_decel is not None:
+            model = dataclasses.replace(model, a_decelerate=-d.brake_decel.sample(rng_pop))
         space = ModeSpace.cached(seconds_to_steps(T_D, model.step_length),
                                  seconds_to_steps(T_R, model.step_length))
-        mode = BLIND if cfg.driver.initial_mode.value == "blind" else SAFE
+        mode = BLIND if d.initial_mode.value == "blind" else SAFE
         driver = cls(model, TransitionModel.cached(cfg.transition, space), mode,
-                     cfg.driver.action_noise_sigma, rng_rest)
+                     d.action_noise_sigma, rng_rest)
         driver.T_D, driver.T_R = T_D, T_R
+        driver.responds = responds
         if cfg.takeover.model.value == "aeb":
             driver.aeb = np.array(cfg.takeover.vector(model.decel_max, model.step_length))
         return driver
@@ -146,6 +188,8 @@ class GroundTruthDriver:
             self.aeb_active = True
             self.mode = SAFE  # once handed back
             return self.mode
+        if not self.responds and warning is not WarningLevel.takeover:
+            return self.mode
         self.mode = self.transition.sample(self.mode, warning, u)
         return self.mode
 
@@ -161,7 +205,8 @@ class GroundTruthDriver:
         if self.aeb_active:
             a = aeb_accel(self.a_prev, v, gap, v_lead, a_lead, self.aeb)
         else:
-            a = m.behaviour_means_scalar(v, gap, v_lead)[int(self.mode.behaviour)] + noise
+            a = m.behaviour_means_scalar(v, gap, v_lead, a_lead, self.a_prev)[
+                int(self.mode.behaviour)] + noise
         self.a_prev = min(max(a, -m.decel_max, -v / m.step_length), m.accel_max)
         return self.a_prev
 

@@ -12,7 +12,13 @@ Per simulation step k (t = k * step_length), on the scene at t:
    driver's clocks run too; the step's reward is ``R_traj(v_k, a_k)``.
 
 The episode ends at its duration or after the first step in which SUMO reports a collision
-of the ego; that step's reward is included (it started before the contact).
+of the ego; that step's reward is included (it started before the contact). The score covers
+the whole duration: from the collision to the end the ego counts as standing still, each step
+charged ``R_traj(0, 0) = -w_v v_desire^2``, so that an early crash never scores better than
+driving on. The collision's own cost is kept apart (``collision_cost``: the searchers'
+``planner.collision_penalty``), and ``objective`` is the searchers' whole objective,
+undiscounted: ``reward_traj + warning_cost + collision_cost`` (warning costs with the take-over
+at ``reward.warning_cost.takeover``).
 """
 
 from __future__ import annotations
@@ -35,15 +41,18 @@ from warnsim.modes import ModeSpace
 from warnsim.rewards import trajectory_reward
 from warnsim.scenario import Scenario
 from warnsim.scene import time_to_collision
-from warnsim.sumo_world import SumoWorld
+from warnsim.sumo_world import SumoWorld, sumo_output_args
 from warnsim.warning import WarningLevel
 
 EPISODE_COLUMNS = (
     "scenario", "method", "d_gap", "seed", "collided", "collision_time", "reward_traj",
     "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover", "min_gap", "min_ttc",
     "max_decel", "first_warning_time", "max_jerk", "min_thw", "max_drac", "belief_fallbacks",
-    "first_warning_ttc",
+    "first_warning_ttc", "at_decel_limit", "collision_cost", "objective", "responds",
 )
+DECEL_LIMIT_TOL = 0.05
+"""An episode is "at the deceleration limit" when its largest applied deceleration comes
+within this many m/s^2 of ``vehicle.decel_max`` (SUMO's speeds carry rounding)."""
 STEP_COLUMNS = ("t", "ego_s", "ego_v", "ego_a", "leader_id", "gap", "rel_speed", "ttc",
                 "true_mode", "warning")
 
@@ -79,10 +88,16 @@ class EpisodeResult:
 
 def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed: int,
                 d_gap: float | None = None, record_steps: bool = True,
-                sumo_args: Sequence[str] = ()) -> EpisodeResult:
-    """Run one closed-loop episode in SUMO; deterministic given ``seed``.
+                sumo_args: Sequence[str] = (), sumo_outputs: dict[str, str] | None = None,
+                backend: str = "libsumo", gui: bool = False, gui_delay_ms: float = 100.0
+                ) -> EpisodeResult:
+    """Run one closed-loop episode in SUMO; deterministic given ``seed``, whatever the
+    backend.
 
-    ``sumo_args`` are appended to SUMO's command line (e.g. to attach an SSM device)."""
+    ``sumo_args`` are appended to SUMO's command line (e.g. to attach an SSM device);
+    ``sumo_outputs`` asks SUMO for its own outputs, ``{kind: file}`` with kinds ``fcd``,
+    ``ssm``, ``collision`` (written when the episode ends); ``backend`` is ``libsumo`` or
+    ``traci`` (with ``gui``: watched in sumo-gui, ``gui_delay_ms`` a step)."""
     if d_gap is not None:
         scenario = scenario.with_gap(d_gap)
     cfg = resolve_config(cfg, scenario)
@@ -91,7 +106,10 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     method.check(cfg, scenario)
     model = DriverModel.from_config(cfg, cfg.reward.v_desire, dt)  # type: ignore[arg-type]
     rng = np.random.default_rng(np.random.SeedSequence(seed))
-    driver = GroundTruthDriver.from_config(cfg, model, rng)
+    truth = cfg.truth_config
+    truth_model = model if truth is cfg else DriverModel.from_config(
+        truth, cfg.reward.v_desire, dt)  # type: ignore[arg-type]
+    driver = GroundTruthDriver.from_config(truth, truth_model, rng)
     nominal = ModeSpace.cached(seconds_to_steps(cfg.driver.T_D.nominal, dt),
                                seconds_to_steps(cfg.driver.T_R.nominal, dt))
     belief = BeliefFilter.from_config(cfg, model, nominal)
@@ -111,7 +129,10 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     first_warning = first_warning_ttc = math.nan
     collision_time = math.nan
 
-    with SumoWorld(scenario, seed, extra_args=sumo_args) as world:
+    a_before = 0.0  # the ego's applied acceleration of the step before (the jerk limit's)
+    extra = [*sumo_args, *sumo_output_args(sumo_outputs or {})]
+    with SumoWorld(scenario, seed, extra_args=extra, backend=backend, gui=gui,
+                   gui_delay_ms=gui_delay_ms) as world:
         scene = world.reset()
         for k in range(scenario.n_steps):
             t = round(k * dt, 9)
@@ -134,13 +155,15 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                     decisions.append({"t": t, **log, "chosen": warning.name})
                 driver.warn(warning)
                 belief.predict(warning)
+                world.show_warning(warning.name)
                 if warning is not WarningLevel.none:
                     counts[warning] += 1
                     warning_cost += costs.of(warning.name)
                     if math.isnan(first_warning):
                         first_warning, first_warning_ttc = t, ttc
             v = scene.ego_v
-            a = driver.act(v, gap, v_lead, float(scene.a[li]) if li >= 0 else 0.0)
+            a_lead = float(scene.a[li]) if li >= 0 else 0.0
+            a = driver.act(v, gap, v_lead, a_lead)
             v_next = max(0.0, v + a * dt)
             if record_steps:
                 steps.append({
@@ -154,17 +177,22 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             if driver.aeb_active:  # the system brakes: no evidence about the driver
                 belief.system_control()
             else:
-                belief.observe_step(v, gap, v_lead, a_applied)
+                belief.observe_step(v, gap, v_lead, a_applied, a_lead, a_before)
+            a_before = a_applied
             driver.advance()
             reward += float(trajectory_reward(v, a_applied, rp))
             accels.append(a_applied)
             if world.ego_collided:
                 collision_time = round((k + 1) * dt, 9)
                 break
+        if not math.isnan(collision_time):  # standing still to the end of the episode
+            reward += (scenario.n_steps - k - 1) * float(trajectory_reward(0.0, 0.0, rp))
         _, gap, v_lead = scene.leader()  # the final state counts for the gap measures
         gaps.append(gap)
         speeds.append(scene.ego_v)
         lead_speeds.append(v_lead)
+    collided = not math.isnan(collision_time)
+    collision_cost = -cfg.planner.collision_penalty if collided else 0.0
     measures = episode_measures(np.array(gaps), np.array(speeds), np.array(lead_speeds),
                                 np.array(accels), dt)
 
@@ -179,5 +207,8 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
         "max_jerk": measures["max_jerk"], "min_thw": measures["min_thw"],
         "max_drac": measures["max_drac"], "belief_fallbacks": belief.n_fallbacks,
         "first_warning_ttc": first_warning_ttc,
+        "at_decel_limit": int(measures["max_decel"] >= cfg.vehicle.decel_max - DECEL_LIMIT_TOL),
+        "collision_cost": collision_cost, "objective": reward + warning_cost + collision_cost,
+        "responds": int(driver.responds),
     }
     return EpisodeResult(summary, steps, nominal.labels, decisions, wall_ms)

@@ -53,7 +53,7 @@ class BeliefFilter:
     @classmethod
     def from_config(cls, cfg: Config, model: DriverModel, space: ModeSpace) -> BeliefFilter:
         b = cfg.estimator.initial_belief
-        return cls(model, TransitionModel.cached(cfg.transition, space),
+        return cls(model, TransitionModel.cached(cfg.model_transition, space),
                    cfg.driver.likelihood_sigma, {"blind": b.blind, "safe": b.safe},
                    cfg.estimator.outlier_weight)
 
@@ -61,19 +61,24 @@ class BeliefFilter:
         """Eq. 6: ``b^-(pi) = sum_pi' T(pi', w) b(pi')``."""
         self.belief = self.transition.predict(self.belief, warning)
 
-    def log_likelihood(self, v: float, gap: float, v_lead: float, a_obs: float) -> np.ndarray:
-        """Log of the (outlier-mixed) likelihood of ``a_obs`` under every mode."""
-        means3 = np.asarray(self.model.behaviour_means_scalar(v, gap, v_lead))
+    def log_likelihood(self, v: float, gap: float, v_lead: float, a_obs: float,
+                       a_lead: float = 0.0, a_prev: float | None = None) -> np.ndarray:
+        """Log of the (outlier-mixed) likelihood of ``a_obs`` under every mode (``a_lead``:
+        the leader's acceleration, ``a_prev``: the ego's of the step before, for the models
+        that use them)."""
+        means3 = np.asarray(self.model.behaviour_means_scalar(v, gap, v_lead, a_lead, a_prev))
         means = means3[self.space.behaviour]
         gauss = gaussian_loglik(a_obs, means, self.sigma) + self._log_keep
         return np.logaddexp(gauss, self._log_outlier)
 
-    def correct(self, v: float, gap: float, v_lead: float, a_obs: float) -> None:
+    def correct(self, v: float, gap: float, v_lead: float, a_obs: float, a_lead: float = 0.0,
+                a_prev: float | None = None) -> None:
         """Eq. 7 for one simulation step, on the scene at the start of that step."""
         if not math.isfinite(a_obs):
             raise ValueError(f"observed acceleration must be finite, got {a_obs!r}")
         with np.errstate(divide="ignore"):
-            logw = np.log(self.belief) + self.log_likelihood(v, gap, v_lead, a_obs)
+            logw = np.log(self.belief) + self.log_likelihood(v, gap, v_lead, a_obs, a_lead,
+                                                             a_prev)
         top = np.max(logw)
         if not np.isfinite(top):
             self.belief = self.initial.copy()
@@ -93,9 +98,10 @@ class BeliefFilter:
                   self.belief[self._last_delay])
         self.belief = self.space.advance_belief(self.belief)
 
-    def observe_step(self, v: float, gap: float, v_lead: float, a_obs: float) -> None:
+    def observe_step(self, v: float, gap: float, v_lead: float, a_obs: float,
+                     a_lead: float = 0.0, a_prev: float | None = None) -> None:
         """Correction then clock advance for one simulation step."""
-        self.correct(v, gap, v_lead, a_obs)
+        self.correct(v, gap, v_lead, a_obs, a_lead, a_prev)
         self.advance()
 
     def system_control(self) -> None:

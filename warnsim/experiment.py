@@ -30,6 +30,7 @@ import hashlib
 import itertools
 import math
 import os
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -66,7 +67,8 @@ class EpisodeSpec:
     def file_stem(self) -> str:
         digest = hashlib.sha256(self.key.encode()).hexdigest()[:10]
         gap = "own" if self.d_gap is None else f"{self.d_gap:g}"
-        return f"{self.scenario}_{gap}_{self.method}_{self.replicate:04d}_{digest}"
+        method = re.sub(r"[^A-Za-z0-9_.-]+", "-", self.method)  # a plug-in's file path
+        return f"{self.scenario}_{gap}_{method}_{self.replicate:04d}_{digest}"
 
 
 @dataclass(frozen=True)
@@ -146,13 +148,21 @@ class Experiment:
                 return path
             return os.path.relpath(path, Path(relative_to).resolve())
 
+        def rel_method(spec: str) -> str:  # a plug-in file, relative to the experiment
+            target, sep, attr = spec.rpartition(":")
+            if not sep or not target.endswith(".py") or relative_to is None:
+                return spec
+            path = Path(target) if Path(target).is_absolute() else \
+                Path(self.path).resolve().parent / target
+            return f"{os.path.relpath(path, Path(relative_to).resolve())}:{attr}"
+
         return {"name": self.name, "seed": self.seed, "seed_list": list(self.replicates),
                 "scenarios": [rel(s) for s in self.scenarios],
                 "gaps": None if self.gaps == (None,) else list(self.gaps),
-                "methods": list(self.methods), "config": rel(self.config),
+                "methods": [rel_method(m) for m in self.methods], "config": rel(self.config),
                 "set": dict(self.fixed),
                 "grid": {k: list(v) for k, v in self.grid}, "grid_drivers": self.grid_drivers,
-                "method_set": {m: dict(o) for m, o in self.method_set}}
+                "method_set": {rel_method(m): dict(o) for m, o in self.method_set}}
 
 
 def episode_seed(exp_seed: int, scenario: str, d_gap: float, grid: tuple, replicate: int
@@ -269,11 +279,19 @@ def load_experiment(path: str | Path, seeds: int | None = None,
             raise ConfigError(src, f"methods.{i}", f"must be a method name, got {_short(m)}")
         methods.append(m)
     _unique(methods, "methods", src, "method")
-    if known_methods is not None:
+    if known_methods is not None:  # built-in names, else a plug-in (warnsim.methods.resolve)
+        from warnsim.methods import UnknownMethodError, method_name
+
+        seen: dict[str, int] = {}
         for i, m in enumerate(methods):
-            if m not in known_methods:
-                raise ConfigError(src, f"methods.{i}", f"unknown method {m!r}; available: "
-                                  f"{', '.join(known_methods)}")
+            try:
+                name = m if m in known_methods else method_name(m, base)
+            except UnknownMethodError as exc:
+                raise ConfigError(src, f"methods.{i}", str(exc)) from None
+            if name in seen:
+                raise ConfigError(src, f"methods.{i}", f"method {m!r} is named {name!r}, as "
+                                  f"methods.{seen[name]} is (episodes are keyed by the name)")
+            seen[name] = i
     seed = data.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError(src, "seed", f"must be an integer >= 0, got {seed!r}")

@@ -52,3 +52,38 @@ def idm_accel_scalar(v: float, v_lead: float, gap: float, p: IdmParams, v0: floa
     """:func:`idm_accel` for one vehicle in plain floats (no numpy overhead per call)."""
     return idm_scalar(float(v), float(v_lead), float(gap), float(v0), p.T, p.s0, p.a, p.b,
                       p.delta)
+
+
+@njit
+def cah_scalar(v: float, v_lead: float, gap: float, a_lead: float, a: float) -> float:
+    """Constant-acceleration heuristic (Kesting, Treiber & Helbing 2010, section 2): the
+    acceleration that just avoids a collision if the leader keeps its acceleration
+    ``a_lead`` (limited to the follower's ``a``) and neither reacts to the other;
+    ``gap`` is the bumper gap (m, > 0; an infinite gap is a free road: ``inf``)."""
+    if math.isinf(gap):
+        return math.inf
+    s = max(gap, GAP_EPS_M)
+    al = min(a_lead, a)
+    denom = v_lead * v_lead - 2.0 * s * al
+    if v_lead * (v - v_lead) <= -2.0 * s * al and denom > 0.0:
+        return v * v * al / denom
+    dv = max(v - v_lead, 0.0)
+    return al - dv * dv / (2.0 * s)
+
+
+@njit
+def idm_cah_scalar(v: float, v_lead: float, gap: float, a_lead: float, v0: float, T: float,
+                   s0: float, a: float, b: float, delta: float, coolness: float) -> float:
+    """The IDM blended with the CAH, the "ACC model" of Kesting, Treiber & Helbing 2010
+    (section 2): the IDM where it asks for no more braking than the CAH; otherwise
+    ``(1 - c) a_IDM + c (a_CAH + b tanh((a_IDM - a_CAH) / b))``, so a suddenly short gap
+    that the leader's speed and acceleration make harmless (a cut-in at the same speed)
+    costs about ``b``, not the IDM's emergency braking. ``coolness`` is c (0.99 in the
+    paper; 0 gives the IDM)."""
+    a_idm = idm_scalar(v, v_lead, gap, v0, T, s0, a, b, delta)
+    if math.isinf(gap):
+        return a_idm
+    a_cah = cah_scalar(v, v_lead, gap, a_lead, a)
+    if a_idm >= a_cah:
+        return a_idm
+    return (1.0 - coolness) * a_idm + coolness * (a_cah + b * math.tanh((a_idm - a_cah) / b))

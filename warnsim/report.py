@@ -1,9 +1,12 @@
 """Reports of a sweep: ``summary.csv``, ``summary.md`` and figures (``warnsim report DIR``).
 
 Per scenario x ``d_gap`` x grid point x method: the mean and standard deviation of
-``reward_traj`` (the paper's Table II), the mean warning cost (the other half of the
-searchers' objective, which Table II leaves out), the mean warning counts (Table III), collision and
-take-over rates, and mean timing, TTC, deceleration and jerk. Each method's mean reward is
+``reward_traj`` over the whole episode (the paper's Table II; after a collision the ego
+counts as standing still), the mean warning cost (the other half of the searchers'
+objective, which Table II leaves out), the mean warning counts (Table III), collision and
+take-over rates, mean timing, TTC, deceleration and jerk, the share of episodes at the
+deceleration limit, and the searchers' whole objective (``objective``: trajectory, warnings,
+take-overs and the collision penalty). Each method's mean reward is
 compared with the best baseline of its cell (the baseline with the highest mean reward):
 the mean of the per-seed differences, paired by seed (every method of a cell meets the same
 drivers), with a 95 % confidence interval from the normal approximation
@@ -32,7 +35,7 @@ SUMMARY_COLUMNS = [
     "reward_mean", "reward_std", "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover",
     "collision_rate", "takeover_rate", "first_warning_time", "min_ttc", "max_decel",
     "max_jerk", "episodes", "best_baseline", "diff_vs_best_baseline", "diff_ci_low",
-    "diff_ci_high",
+    "diff_ci_high", "decel_limit_share", "collision_cost", "objective_mean",
 ]
 
 # The paper's Tables II and III (trajectory reward mean +- std; lane-change warning counts)
@@ -66,6 +69,11 @@ def _finite_mean(s: pd.Series) -> float:
     return float(v.mean()) if v.size else math.nan
 
 
+def _mean_or_nan(g: pd.DataFrame, column: str) -> float:
+    """The mean of a column that older sweeps did not write (NaN there)."""
+    return float(g[column].mean()) if column in g.columns else math.nan
+
+
 def summarize(episodes: pd.DataFrame, grid_keys: list[str] | None = None) -> pd.DataFrame:
     """The summary table of a sweep's ``episodes.csv`` (see the module doc).
 
@@ -90,6 +98,9 @@ def summarize(episodes: pd.DataFrame, grid_keys: list[str] | None = None) -> pd.
             "first_warning_time": _finite_mean(g.first_warning_time),
             "min_ttc": _finite_mean(g.min_ttc), "max_decel": g.max_decel.mean(),
             "max_jerk": g.max_jerk.mean(), "episodes": len(g),
+            "decel_limit_share": _mean_or_nan(g, "at_decel_limit"),
+            "collision_cost": _mean_or_nan(g, "collision_cost"),
+            "objective_mean": _mean_or_nan(g, "objective"),
         })
     out = pd.DataFrame(rows)
     out["best_baseline"] = ""
@@ -120,6 +131,17 @@ def summarize(episodes: pd.DataFrame, grid_keys: list[str] | None = None) -> pd.
     return out[[*keys, *SUMMARY_COLUMNS]]
 
 
+def grid_equal(column: pd.Series, value: Any) -> np.ndarray:
+    """Where a grid column read back from ``episodes.csv`` holds ``value`` (a number compares
+    as a number, anything else -- a mapping, a string -- as the text the sweep wrote)."""
+    from warnsim.outputs import fmt
+
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        num = pd.to_numeric(column, errors="coerce")
+        return (num == float(value)).to_numpy()
+    return (column.astype(str) == fmt(value)).to_numpy()
+
+
 def _md_table(headers: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
@@ -129,7 +151,8 @@ def _md_table(headers: list[str], rows: list[list[str]]) -> str:
 def summary_markdown(summary: pd.DataFrame, title: str) -> str:
     """The summary as Markdown: one table per scenario, and the paper's tables beside ours."""
     parts = [f"# {title}", "",
-             "Mean over episodes per cell. Reward: `reward_traj` (no collision term). "
+             "Mean over episodes per cell. Reward: `reward_traj` over the whole episode (after "
+             "a collision the ego counts as standing still; no collision term). "
              "Diff: mean paired difference to the cell's best baseline, 95 % CI.", ""]
     for sc, block in summary.groupby("scenario", sort=False):
         parts += [f"## {sc}", ""]
@@ -149,6 +172,18 @@ def summary_markdown(summary: pd.DataFrame, title: str) -> str:
                                 "takeover", "collisions", "1st warning s", "max decel",
                                 "max jerk", "diff vs best baseline", "n"], rows))
         parts.append("")
+        if "objective_mean" in block and block.objective_mean.notna().any():
+            parts += ["The searchers' whole objective (undiscounted, per episode): "
+                      "trajectory + warnings (take-overs included) + collisions; and the "
+                      "share of episodes at the deceleration limit.", ""]
+            rows = [[f"{r.d_gap:g}", r.method, f"{r.objective_mean:.4g}",
+                     f"{r.reward_mean:.2f}", f"{r.warning_cost:.4g}",
+                     f"{r.collision_cost:.4g}", f"{r.decel_limit_share:.3f}"]
+                    for _, r in block.iterrows()]
+            parts.append(_md_table(["d_gap", "method", "objective", "trajectory",
+                                    "warnings + take-overs", "collisions",
+                                    "at decel limit"], rows))
+            parts.append("")
     parts += ["## Beside the paper", "", paper_comparison(summary)]
     return "\n".join(parts) + "\n"
 
@@ -197,22 +232,23 @@ def _episode_steps(exp_path: Path, out: Path, scenario: str, d_gap: float, metho
     else re-run (an episode is deterministic given its seed: the same trajectory). Only
     the experiment's first grid point: a figure never mixes grid points."""
     from warnsim.experiment import load_experiment
-    from warnsim.sweep import run_one
+    from warnsim.methods import method_name
+    from warnsim.sweep import EpisodeOutputs, run_one
 
     exp_run = load_experiment(exp_path)
     point = exp_run.grid_points()[0]
     wanted = set(replicates)
     frames = []
     tmp = out / "figures" / ".steps"
+    names = {m: method_name(m, exp_path.parent) for m in exp_run.methods}
     for spec in exp_run.episodes():
-        if (spec.scenario, spec.d_gap, spec.method, spec.grid) != (scenario, d_gap, method,
-                                                                   point) or \
-                spec.replicate not in wanted:
+        if (spec.scenario, spec.d_gap, names[spec.method], spec.grid) != (
+                scenario, d_gap, method, point) or spec.replicate not in wanted:
             continue
         kept = out / "steps" / f"{spec.file_stem}.csv"
         if not kept.exists():
             tmp.mkdir(parents=True, exist_ok=True)
-            run_one(exp_run, spec, str(tmp))
+            run_one(exp_run, spec, EpisodeOutputs(steps_dir=str(tmp)))
             kept = tmp / f"{spec.file_stem}.csv"
         frames.append(pd.read_csv(kept, keep_default_na=False, na_values=[""]))
         if kept.parent == tmp:
@@ -246,10 +282,12 @@ def figures(out: Path, summary: pd.DataFrame) -> list[Path]:
         from warnsim.experiment import load_experiment
 
         first = load_experiment(exp_path).grid_points()[0]
-        at = ", " + ", ".join(f"{k} = {v}" for k, v in first)
+        from warnsim.robustness import label
+
+        at = ", " + ", ".join(f"{k} = {label(v)}" for k, v in first)
         mask = np.ones(len(summary), dtype=bool)
         for k, v in first:
-            mask &= (summary[k] == v).to_numpy()
+            mask &= grid_equal(summary[k], v)
         summary = summary[mask]
 
     # reward against gap, for the scenarios swept over more than one gap
@@ -380,6 +418,10 @@ def report(out: str | os.PathLike, with_figures: bool = True) -> dict[str, Any]:
     from warnsim.protocols import protocol_report
 
     protocols = protocol_report(out, episodes, grid_keys)
+    from warnsim.robustness import mismatch_report
+
+    mismatch = mismatch_report(out, episodes, grid_keys, with_figures)
     figs = figures(out, summary) if with_figures else []
     return {"cells": len(summary), "figures": [str(f) for f in figs],
-            "protocol_cells": 0 if protocols is None else len(protocols)}
+            "protocol_cells": 0 if protocols is None else len(protocols),
+            "mismatch_cells": 0 if mismatch is None else len(mismatch)}

@@ -288,7 +288,7 @@ class ScriptedVehicles:
                          for i, item in enumerate(value)))
 
     def to_yaml(self) -> Any:
-        return [v.to_yaml() for v in self.vehicles]
+        return [to_plain(v) for v in self.vehicles]
 
 
 @dataclass(frozen=True)

@@ -17,15 +17,27 @@ mode 0 and lane-change mode 0: its speed is set every step and followed exactly.
 vehicle is scripted the same way; background vehicles drive with SUMO's IDM, lane changes off.
 
 libsumo runs one simulation per process and is not thread-safe (eclipse-sumo/sumo #7694,
-#12475): a process holds at most one open :class:`SumoWorld`.
+#12475): a process holds at most one open libsumo :class:`SumoWorld`.
+
+Backends: ``libsumo`` (default: SUMO inside this process) or ``traci`` (the ``sumo`` binary,
+or ``sumo-gui`` to watch, from the ``eclipse-sumo`` package, driven over a socket). Both run
+the same SUMO and exchange doubles exactly, so an episode gives the same bytes with either
+(tested); TraCI costs a process start and a round trip per call (``warnsim bench episode``).
+In the GUI the ego takes the colour of the current warning and is highlighted when one is
+issued (:data:`WARNING_COLOURS`).
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
+import shutil
+import subprocess
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 from xml.sax.saxutils import quoteattr
 
 import libsumo
@@ -41,6 +53,51 @@ _VARS = (libsumo.constants.VAR_POSITION, libsumo.constants.VAR_SPEED,
          libsumo.constants.VAR_SPEED_LAT)
 
 _open_world: SumoWorld | None = None
+BACKENDS = ("libsumo", "traci")
+SUMO_OUTPUTS = ("fcd", "ssm", "collision")
+"""SUMO's own outputs an episode can write (``--sumo-output``)."""
+WARNING_COLOURS = {"none": (255, 255, 0, 255), "text": (255, 255, 255, 255),
+                   "voice": (0, 160, 255, 255), "alarm": (255, 0, 0, 255),
+                   "takeover": (255, 0, 255, 255)}
+"""The ego's colour in sumo-gui after each warning (yellow: none yet)."""
+
+
+def sumo_binary(gui: bool = False) -> str:
+    """The ``sumo`` (or ``sumo-gui``) executable: the ``eclipse-sumo`` package's, else the
+    one on ``PATH``; none is a :class:`SumoError` saying how to install it."""
+    name = "sumo-gui" if gui else "sumo"
+    try:
+        import sumo as sumo_pkg  # the eclipse-sumo wheel
+
+        path = Path(sumo_pkg.SUMO_HOME) / "bin" / name
+        if path.is_file():
+            return str(path)
+    except ImportError:
+        pass
+    found = shutil.which(name)
+    if found is None:
+        raise SumoError(f"--backend traci needs the {name} binary: pip install "
+                        "'warnsim[gui]' (the eclipse-sumo package) or put SUMO's bin on PATH")
+    return found
+
+
+def sumo_output_args(outputs: dict[str, str]) -> list[str]:
+    """SUMO's command-line options for ``{kind: file}`` (kinds of :data:`SUMO_OUTPUTS`): FCD
+    trajectories of every vehicle, the SSM device on the ego (TTC, DRAC, PET with SUMO's
+    default thresholds), the collision log."""
+    args: list[str] = ["--precision", "6"] if outputs else []  # mm, not SUMO's default cm
+    for kind, path in outputs.items():
+        if kind == "fcd":
+            args += ["--fcd-output", path]
+        elif kind == "ssm":
+            args += ["--device.ssm.explicit", EGO, "--device.ssm.file", path,
+                     "--device.ssm.measures", "TTC DRAC PET", "--device.ssm.trajectories",
+                     "true"]
+        elif kind == "collision":
+            args += ["--collision-output", path]
+        else:
+            raise ValueError(f"unknown SUMO output {kind!r}; allowed: {', '.join(SUMO_OUTPUTS)}")
+    return args
 
 
 class SumoError(RuntimeError):
@@ -69,7 +126,17 @@ class SumoWorld:
     """
 
     def __init__(self, scenario: Scenario, seed: int, workdir: str | os.PathLike | None = None,
-                 extra_args: Sequence[str] = ()) -> None:
+                 extra_args: Sequence[str] = (), backend: str = "libsumo", gui: bool = False,
+                 gui_delay_ms: float = 100.0) -> None:
+        if backend not in BACKENDS:
+            raise ValueError(f"unknown backend {backend!r}; allowed: {', '.join(BACKENDS)}")
+        if gui and backend != "traci":
+            raise ValueError("the GUI needs backend traci")
+        self.backend = backend
+        self.gui = gui
+        self.gui_delay_ms = gui_delay_ms
+        self.api: Any = libsumo
+        self._proc: subprocess.Popen[bytes] | None = None
         self.sc = scenario
         self.extra_args = list(extra_args)
         self.seed = int(seed) % (2**31 - 1)
@@ -121,14 +188,19 @@ class SumoWorld:
             raise SumoError("one SUMO simulation per process: close the other SumoWorld first")
         init = placements(self.sc)
         vehicles = self._write_vehicles(init)
-        try:
-            libsumo.start(self.args(vehicles))
-        except libsumo.TraCIException as exc:
-            raise SumoError(f"SUMO refused {self.sc.sumocfg_path}: {exc}") from None
-        _open_world = self
+        if self.backend == "libsumo":
+            try:
+                libsumo.start(self.args(vehicles))
+            except libsumo.TraCIException as exc:
+                raise SumoError(f"SUMO refused {self.sc.sumocfg_path}: {exc}") from None
+            self.api = libsumo
+            _open_world = self
+        else:
+            self.api = self._start_traci(self.args(vehicles))
+        api = self.api
         self.started = True
-        libsumo.simulationStep()  # inserts every vehicle at its departPos: the scene at t = 0
-        ids = libsumo.vehicle.getIDList()
+        api.simulationStep()  # inserts every vehicle at its departPos: the scene at t = 0
+        ids = api.vehicle.getIDList()
         expected = {p.vid for p in init}
         if set(ids) != expected:
             raise SumoError(f"{self.sc.name}: SUMO inserted {sorted(ids)}, expected "
@@ -140,13 +212,13 @@ class SumoWorld:
                                         self.dt) for v in sc.scripted.vehicles)]
         speed_controlled = {EGO, *(r.vid for r in self._runners)}
         for vid in ids:
-            libsumo.vehicle.subscribe(vid, _VARS)
+            api.vehicle.subscribe(vid, _VARS)
             if vid in speed_controlled:
-                libsumo.vehicle.setSpeedMode(vid, 0)
-            libsumo.vehicle.setLaneChangeMode(vid, 0)
-        edge = libsumo.vehicle.getRoadID(EGO)
-        self._lane_y = [libsumo.lane.getShape(f"{edge}_{i}")[0][1]
-                        for i in range(libsumo.edge.getLaneNumber(edge))]
+                api.vehicle.setSpeedMode(vid, 0)
+            api.vehicle.setLaneChangeMode(vid, 0)
+        edge = api.vehicle.getRoadID(EGO)
+        self._lane_y = [api.lane.getShape(f"{edge}_{i}")[0][1]
+                        for i in range(api.edge.getLaneNumber(edge))]
         self._lane_ys = tuple(self._lane_y)
         self._ids = tuple(p.vid for p in init if p.vid != EGO)
         types = {p.vid: p.vtype for p in init}
@@ -158,12 +230,52 @@ class SumoWorld:
         self._scene = self.scene()
         return self._scene
 
+    def _start_traci(self, args: list[str]) -> Any:
+        """Start the ``sumo`` (``sumo-gui``) binary on a free port and connect to it."""
+        import sumolib
+        import traci
+
+        cmd = [sumo_binary(self.gui), *args[1:]]
+        if self.gui:
+            cmd += ["--start", "true", "--quit-on-end", "true", "--delay",
+                    repr(float(self.gui_delay_ms))]
+        port = sumolib.miscutils.getFreeSocketPort()
+        self._proc = subprocess.Popen([*cmd, "--remote-port", str(port)],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):  # traci prints every retry
+                return traci.connect(port, numRetries=2000, proc=self._proc,
+                                     waitBetweenRetries=0.005, label=f"warnsim-{id(self)}")
+        except (traci.exceptions.FatalTraCIError, traci.exceptions.TraCIException) as exc:
+            err = b""
+            if self._proc.poll() is not None and self._proc.stderr is not None:
+                err = self._proc.stderr.read()
+            self._proc = None
+            msg = " ".join(err.decode(errors="replace").split()) or str(exc)
+            raise SumoError(f"SUMO refused {self.sc.sumocfg_path}: {msg}") from None
+
+    def show_warning(self, warning: str) -> None:
+        """In sumo-gui: the ego's colour says the last warning; a new one highlights it."""
+        if not self.gui or not self.started:
+            return
+        if warning != "none":
+            self.api.vehicle.setColor(EGO, WARNING_COLOURS[warning])
+            self.api.vehicle.highlight(EGO, WARNING_COLOURS[warning], -1, 255, 0.5, 0)
+
     def close(self) -> None:
         global _open_world
         if self.started:
             self.started = False
-            _open_world = None
-            libsumo.close()
+            if self.backend == "libsumo":
+                _open_world = None
+                libsumo.close()
+            else:
+                self.api.close()
+        if self._proc is not None:
+            self._proc.wait()
+            if self._proc.stderr is not None:
+                self._proc.stderr.close()
+            self._proc = None
         if self._tmp is not None:
             self._tmp.cleanup()
             self._tmp = None
@@ -175,7 +287,7 @@ class SumoWorld:
 
     def scene(self) -> Scene:
         """Read every vehicle in one pass (subscriptions) into a :class:`Scene`."""
-        res = libsumo.vehicle.getAllSubscriptionResults()
+        res = self.api.vehicle.getAllSubscriptionResults()
         if len(res) != len(self._ids) + 1:
             gone = sorted({EGO, *self._ids} - set(res))
             raise SumoError(f"{self.sc.name}: vehicle(s) {', '.join(gone)} left the network at "
@@ -202,17 +314,18 @@ class SumoWorld:
         for r in self._runners:
             cmd = r.step(self.t, view)
             if cmd.lane_change is not None:
-                libsumo.vehicle.changeLane(r.vid, cmd.lane_change, self.sc.duration + 1.0)
-            libsumo.vehicle.setSpeed(r.vid, cmd.speed)
+                self.api.vehicle.changeLane(r.vid, cmd.lane_change, self.sc.duration + 1.0)
+            self.api.vehicle.setSpeed(r.vid, cmd.speed)
 
     def advance(self, ego_speed: float) -> Scene:
         """Set the ego's speed for the coming step (m/s), run the scripts, step SUMO, return
         the new scene."""
-        libsumo.vehicle.setSpeed(EGO, float(ego_speed))
+        api = self.api
+        api.vehicle.setSpeed(EGO, float(ego_speed))
         self._script()
-        libsumo.simulationStep()
+        api.simulationStep()
         self.k += 1
-        for c in libsumo.simulation.getCollisions():
+        for c in api.simulation.getCollisions():
             if EGO in (c.collider, c.victim):
                 self.collisions.append((c.collider, c.victim, c.type))
         self._scene = self.scene()
@@ -224,4 +337,5 @@ class SumoWorld:
 
 
 
-__all__ = ["DANGEROUS", "EGO", "SumoError", "SumoWorld"]
+__all__ = ["BACKENDS", "DANGEROUS", "EGO", "SUMO_OUTPUTS", "SumoError", "SumoWorld",
+           "sumo_binary", "sumo_output_args"]

@@ -27,6 +27,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -71,15 +72,39 @@ def _load(exp_config: str | None, scenario_path: str, overrides: dict[str, Any]
     return _LOADED[key]
 
 
-def run_one(exp: Experiment, spec: EpisodeSpec, steps_dir: str | None) -> dict[str, Any]:
+@dataclass(frozen=True)
+class EpisodeOutputs:
+    """What a sweep's episodes write besides their row, and how they run: ``steps.csv`` into
+    ``steps_dir``; SUMO's own outputs (kinds of :data:`~warnsim.sumo_world.SUMO_OUTPUTS`) for
+    the first ``sumo_replicates`` replicates of every cell into ``sumo_dir``, as
+    ``FILE_STEM.KIND.xml``; the SUMO ``backend``. None of it changes an episode's row."""
+
+    steps_dir: str | None = None
+    sumo_dir: str | None = None
+    sumo_kinds: tuple[str, ...] = ()
+    sumo_replicates: int = 1
+    backend: str = "libsumo"
+
+    def sumo_files(self, spec: EpisodeSpec) -> dict[str, str]:
+        if self.sumo_dir is None or spec.replicate not in range(self.sumo_replicates):
+            return {}
+        return {k: str(Path(self.sumo_dir) / f"{spec.file_stem}.{k}.xml")
+                for k in self.sumo_kinds}
+
+
+def run_one(exp: Experiment, spec: EpisodeSpec, outputs: EpisodeOutputs | None = None
+            ) -> dict[str, Any]:
     """One episode of the sweep, as its ``episodes.csv`` row (formatted cells)."""
     from warnsim.episode import run_episode
     from warnsim.methods import make_method
     from warnsim.outputs import write_steps
 
+    outputs = outputs or EpisodeOutputs()
+    steps_dir = outputs.steps_dir
     scenario, cfg = _load(exp.config, spec.scenario_path, exp.overrides(spec.method, spec.grid))
-    result = run_episode(scenario, cfg, make_method(spec.method), seed=spec.seed,
-                         d_gap=spec.d_gap, record_steps=steps_dir is not None)
+    result = run_episode(scenario, cfg, make_method(spec.method, Path(exp.path).parent),
+                         seed=spec.seed, d_gap=spec.d_gap, record_steps=steps_dir is not None,
+                         sumo_outputs=outputs.sumo_files(spec), backend=outputs.backend)
     if steps_dir is not None:
         write_steps(Path(steps_dir) / f"{spec.file_stem}.csv", result)
     row = dict(result.summary)
@@ -88,14 +113,14 @@ def run_one(exp: Experiment, spec: EpisodeSpec, steps_dir: str | None) -> dict[s
     return row
 
 
-def run_chunk(exp: Experiment, specs: Sequence[EpisodeSpec], steps_dir: str | None
+def run_chunk(exp: Experiment, specs: Sequence[EpisodeSpec], outputs: EpisodeOutputs | None
               ) -> tuple[list[tuple[str, list[str]]], list[tuple[str, list[str]]]]:
     """Run episodes; returns ``(done, failed)`` as (episode key, formatted cells) lists."""
     columns = episode_columns(exp)
     done, failed = [], []
     for spec in specs:
         try:
-            row = run_one(exp, spec, steps_dir)
+            row = run_one(exp, spec, outputs)
         except Exception as exc:
             failed.append(failure(spec, f"{type(exc).__name__}: {exc}"))
             continue
@@ -229,7 +254,7 @@ def check_experiment(exp: Experiment) -> None:
                     cfg = resolve_config(configs[ckey], sc)
                     try:
                         decision_steps(cfg, sc)
-                        make_method(method).check(cfg, sc)
+                        make_method(method, Path(exp.path).parent).check(cfg, sc)
                     except ConfigError as exc:
                         if exc.source not in ("config", "--schedule"):
                             raise
@@ -290,8 +315,13 @@ FINGERPRINT = "fingerprint.yaml"
 def sweep(exp: Experiment, out: str | os.PathLike, *, workers: int | None = None,
           executor: str = "process", scheduler: str | None = None, resume: bool = False,
           steps: bool = False, progress: TextIO | None = None,
-          connect_timeout: float = 10.0) -> dict[str, Any]:
-    """Run (or resume) a sweep into ``out``; returns counts. See the module doc."""
+          connect_timeout: float = 10.0, sumo_output: Sequence[str] = (),
+          sumo_output_replicates: int = 1, backend: str = "libsumo") -> dict[str, Any]:
+    """Run (or resume) a sweep into ``out``; returns counts. See the module doc.
+
+    ``sumo_output`` kinds are written by the first ``sumo_output_replicates`` replicates of
+    every cell into ``out/sumo/``; ``backend`` runs every episode with libsumo or TraCI (the
+    same rows either way)."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ConfigError(str(out), "", "exists and is not a directory (--out)")
@@ -322,9 +352,13 @@ def sweep(exp: Experiment, out: str | os.PathLike, *, workers: int | None = None
         client, cluster = _dask_client(scheduler, workers, connect_timeout)
     parts.mkdir(parents=True, exist_ok=True)
     _write_atomic(fp_file, yaml.safe_dump(fp, sort_keys=True))
-    steps_dir = str(out / "steps") if steps else None
-    if steps_dir:
-        Path(steps_dir).mkdir(exist_ok=True)
+    outputs = EpisodeOutputs(
+        steps_dir=str(out / "steps") if steps else None,
+        sumo_dir=str(out / "sumo") if sumo_output else None, sumo_kinds=tuple(sumo_output),
+        sumo_replicates=sumo_output_replicates, backend=backend)
+    for d in (outputs.steps_dir, outputs.sumo_dir):
+        if d:
+            Path(d).mkdir(exist_ok=True)
     _write_atomic(out / "experiment.yaml", resolved)
     _write_method_configs(exp, out)
     for f in parts.glob("*.failures.csv"):  # failed episodes are tried again
@@ -355,9 +389,9 @@ def sweep(exp: Experiment, out: str | os.PathLike, *, workers: int | None = None
         if todo:
             chunks = _chunks(todo, workers)
             if client is not None:
-                _run_dask(exp, chunks, steps_dir, client, store)
+                _run_dask(exp, chunks, outputs, client, store)
             else:
-                _run_pool(exp, chunks, steps_dir, workers, store)
+                _run_pool(exp, chunks, outputs, workers, store)
     except (KeyboardInterrupt, SweepInterruptedError):
         interrupted = True
     finally:
@@ -387,7 +421,7 @@ def _raise_interrupt(signum: int, frame: Any) -> None:
     raise SweepInterruptedError()
 
 
-def _run_pool(exp: Experiment, chunks: list, steps_dir: str | None, workers: int,
+def _run_pool(exp: Experiment, chunks: list, outputs: EpisodeOutputs | None, workers: int,
               store: Callable[[tuple[list, list]], None]) -> None:
     """Run the chunks on a process pool that survives the death of a worker.
 
@@ -399,13 +433,13 @@ def _run_pool(exp: Experiment, chunks: list, steps_dir: str | None, workers: int
     """
     if workers == 1:  # in this process: no pickling, and one SUMO at a time anyway
         for chunk in chunks:
-            store(run_chunk(exp, chunk, steps_dir))
+            store(run_chunk(exp, chunk, outputs))
         return
     queue = collections.deque(chunks)
     while queue:
-        lost = _pool_pass(exp, queue, steps_dir, workers, store)
+        lost = _pool_pass(exp, queue, outputs, workers, store)
         if lost:
-            _run_isolated(exp, [s for chunk in lost for s in chunk], steps_dir, store)
+            _run_isolated(exp, [s for chunk in lost for s in chunk], outputs, store)
 
 
 def _new_pool(workers: int) -> ProcessPoolExecutor:
@@ -414,7 +448,8 @@ def _new_pool(workers: int) -> ProcessPoolExecutor:
         method), initializer=_init_worker)
 
 
-def _pool_pass(exp: Experiment, queue: collections.deque, steps_dir: str | None, workers: int,
+def _pool_pass(exp: Experiment, queue: collections.deque, outputs: EpisodeOutputs | None,
+               workers: int,
                store: Callable[[tuple[list, list]], None]) -> list[list[EpisodeSpec]]:
     """Feed ``queue`` to one pool until it is empty or the pool breaks; returns the chunks
     that were in flight when it broke (none if it did not)."""
@@ -424,7 +459,7 @@ def _pool_pass(exp: Experiment, queue: collections.deque, steps_dir: str | None,
         while queue or pending:
             while queue and len(pending) <= workers:
                 chunk = queue.popleft()
-                pending[pool.submit(run_chunk, exp, chunk, steps_dir)] = chunk
+                pending[pool.submit(run_chunk, exp, chunk, outputs)] = chunk
             finished, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
                 chunk = pending.pop(fut)
@@ -439,7 +474,7 @@ def _pool_pass(exp: Experiment, queue: collections.deque, steps_dir: str | None,
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _run_isolated(exp: Experiment, specs: list[EpisodeSpec], steps_dir: str | None,
+def _run_isolated(exp: Experiment, specs: list[EpisodeSpec], outputs: EpisodeOutputs | None,
                   store: Callable[[tuple[list, list]], None]) -> None:
     """Each episode alone in a one-worker pool, up to twice if the worker dies."""
     pool = _new_pool(1)
@@ -447,7 +482,7 @@ def _run_isolated(exp: Experiment, specs: list[EpisodeSpec], steps_dir: str | No
         for spec in specs:
             for attempt in (1, 2):
                 try:
-                    store(pool.submit(run_chunk, exp, [spec], steps_dir).result())
+                    store(pool.submit(run_chunk, exp, [spec], outputs).result())
                     break
                 except BrokenProcessPool:
                     pool.shutdown(wait=True)
@@ -478,14 +513,14 @@ def _dask_client(scheduler: str | None, workers: int, connect_timeout: float
     return Client(cluster), cluster
 
 
-def _run_dask(exp: Experiment, chunks: list, steps_dir: str | None, client: Any,
+def _run_dask(exp: Experiment, chunks: list, outputs: EpisodeOutputs | None, client: Any,
               store: Callable[[tuple[list, list]], None]) -> None:
     """The chunks through Dask. A chunk whose task fails as a whole (Dask gives up on a task
     whose workers keep dying: ``KilledWorker``) is split into single episodes; a single
     episode that fails so becomes a row of ``failures.csv``."""
     from dask.distributed import as_completed
 
-    todo = {client.submit(run_chunk, exp, chunk, steps_dir, pure=False): chunk
+    todo = {client.submit(run_chunk, exp, chunk, outputs, pure=False): chunk
             for chunk in chunks}
     queue = as_completed(list(todo))
     for fut in queue:
@@ -498,7 +533,7 @@ def _run_dask(exp: Experiment, chunks: list, steps_dir: str | None, client: Any,
                                               f"{type(exc).__name__}: {exc}")]))
                 continue
             for spec in chunk:
-                single = client.submit(run_chunk, exp, [spec], steps_dir, pure=False)
+                single = client.submit(run_chunk, exp, [spec], outputs, pure=False)
                 todo[single] = [spec]
                 queue.add(single)
             continue
@@ -522,6 +557,8 @@ def merge(exp: Experiment, out: Path) -> tuple[int, int]:
 
 def _write_method_configs(exp: Experiment, out: Path) -> None:
     """Each method's configuration (before the grid and the scenario resolve it)."""
+    from warnsim.methods import method_name
+
     cdir = out / "configs"
     cdir.mkdir(exist_ok=True)
     for method in exp.methods:
@@ -532,16 +569,20 @@ def _write_method_configs(exp: Experiment, out: Path) -> None:
             text = dump_yaml(load_config(exp.config, cfg_over))
         except ConfigError as exc:
             text = f"# not loadable: {exc}\n"
-        _write_atomic(cdir / f"{method}.yaml", text)
+        _write_atomic(cdir / f"{method_name(method, Path(exp.path).parent)}.yaml", text)
 
 
 def run_cli(path: str, out: str, workers: int | None, executor: str, scheduler: str | None,
-            seeds: int | None, resume: bool, steps: bool, connect_timeout: float = 10.0) -> int:
+            seeds: int | None, resume: bool, steps: bool, connect_timeout: float = 10.0,
+            sumo_output: Sequence[str] = (), sumo_output_replicates: int = 1,
+            backend: str = "libsumo") -> int:
     from warnsim.methods import METHODS
 
     exp = load_experiment(path, seeds, METHODS)
     res = sweep(exp, out, workers=workers, executor=executor, scheduler=scheduler,
-                resume=resume, steps=steps, connect_timeout=connect_timeout)
+                resume=resume, steps=steps, connect_timeout=connect_timeout,
+                sumo_output=sumo_output, sumo_output_replicates=sumo_output_replicates,
+                backend=backend)
     print(f"sweep {exp.name}: {res['written']} of {res['episodes']} episodes in "
           f"{Path(out) / 'episodes.csv'}, {res['failed']} failed"
           + (" (interrupted: run again with --resume)" if res["interrupted"] else ""))

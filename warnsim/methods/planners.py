@@ -30,7 +30,7 @@ def tree_search(cfg: Config, model: DriverModel, every: int) -> TreeSearch:
     dt = model.step_length
     space = ModeSpace.cached(seconds_to_steps(cfg.driver.T_D.nominal, dt),
                              seconds_to_steps(cfg.driver.T_R.nominal, dt))
-    return TreeSearch(cfg, model, space, TransitionModel.cached(cfg.transition, space), every)
+    return TreeSearch(cfg, model, space, TransitionModel.cached(cfg.model_transition, space), every)
 
 
 def causal_settings(cfg: Config) -> CausalSettings:

@@ -18,11 +18,14 @@ import numpy as np
 
 from warnsim._jit import njit
 from warnsim.aeb import RELEASE_THW, aeb_accel, aeb_released
-from warnsim.idm import idm_scalar
+from warnsim.idm import idm_cah_scalar, idm_scalar
 
 SAFE_B, BLIND_B, BRAKE_B, AEB_B = 0, 1, 2, 3
 AEB_PARAMS_AT = 13
 """``params[13:19]`` are the AEB's (:data:`warnsim.aeb.AEB_PARAMS`)."""
+CF_PARAMS_AT = 19
+"""``params[19:22]`` are the driver's car following (:attr:`DriverModel.vector`): 1 for the
+IDM + CAH (0: IDM), its coolness, the jerk limit of a braking build-up (``inf``: none)."""
 
 
 @njit
@@ -74,14 +77,21 @@ def substep(x: float, v: float, behaviour: int, k: int, front: np.ndarray, rear:
         j, gap = leader_index(front, rear, in_path, k, x)
         v_lead = vp[k, j] if j >= 0 else 0.0
         a = aeb_accel(a_prev, v, gap, v_lead, leader_accel(vp, a_now, j, k, dt),
-                      params[AEB_PARAMS_AT:])
-    elif behaviour == SAFE_B:
-        gap, v_lead = leader(front, rear, vp, in_path, k, x)
-        a = idm_scalar(v, v_lead, gap, v0, T, s0, a_max_idm, b, delta)
-    elif behaviour == BLIND_B:
-        a = idm_scalar(v, v, math.inf, v0, T, s0, a_max_idm, b, delta)
+                      params[AEB_PARAMS_AT:CF_PARAMS_AT])
     else:
-        a = a_dec
+        if behaviour == SAFE_B:
+            j, gap = leader_index(front, rear, in_path, k, x)
+            v_lead = vp[k, j] if j >= 0 else 0.0
+            if params[CF_PARAMS_AT] > 0.0:
+                a = idm_cah_scalar(v, v_lead, gap, leader_accel(vp, a_now, j, k, dt), v0, T,
+                                   s0, a_max_idm, b, delta, params[CF_PARAMS_AT + 1])
+            else:
+                a = idm_scalar(v, v_lead, gap, v0, T, s0, a_max_idm, b, delta)
+        elif behaviour == BLIND_B:
+            a = idm_scalar(v, v, math.inf, v0, T, s0, a_max_idm, b, delta)
+        else:
+            a = a_dec
+        a = max(a, a_prev - params[CF_PARAMS_AT + 2] * dt)  # the driver's jerk limit
     lo = max(-decel_max, -v / dt)
     a = min(max(a, lo), accel_max)
     v1 = max(v + a * dt, 0.0)

@@ -67,7 +67,8 @@ class TreeSearch:
         self.params = np.array([idm.v0, idm.T, idm.s0, idm.a, idm.b, idm.delta,
                                 model.a_decelerate, model.accel_max, model.decel_max,
                                 model.step_length, rw.w_v, rw.w_acc, rw.v_desire,
-                                *cfg.takeover.vector(model.decel_max, model.step_length)],
+                                *cfg.takeover.vector(model.decel_max, model.step_length),
+                                *model.vector],
                                dtype=float)
         self._structures: dict[int, TreeStructure] = {}
 

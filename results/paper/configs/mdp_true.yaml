@@ -15,6 +15,12 @@ driver:
   action_noise_sigma: 0.1
   likelihood_sigma: 0.3
   a_decelerate: -4.0
+  preset: paper
+  car_following: idm
+  cah_coolness: 0.99
+  jerk_max: null
+  brake_decel: null
+  non_responder_share: 0.0
 transition:
   BLIND:
     none:
@@ -123,3 +129,4 @@ baselines:
     voice: -0.5
     alarm: 0.0
     takeover: 1.0
+truth: {}
