@@ -91,3 +91,34 @@ def test_a_sweep_keeps_sumo_outputs_for_chosen_replicates_and_traci_matches(
     assert len(kept) == 2 * 2 * 2 * 2 * 2
     assert all("_0000_" in k for k in kept)
     assert not (tra / "sumo").exists()
+
+
+def test_the_gui_runs_sumo_gui_over_traci(tmp_path: Path, monkeypatch) -> None:
+    """``--gui``: sumo-gui of the eclipse-sumo package, started running and closed at the
+    end, with the step delay; a unit test of the command (CI has no display), the binary
+    itself is checked to exist."""
+    import subprocess
+
+    from warnsim.scenario import load_scenario
+    from warnsim.sumo_world import SumoWorld, sumo_binary
+
+    assert Path(sumo_binary(gui=True)).name == "sumo-gui"
+    assert Path(sumo_binary(gui=True)).is_file()
+    seen: list[list[str]] = []
+
+    def fake_popen(cmd, **kwargs):
+        seen.append(cmd)
+        raise OSError("no display here")
+
+    monkeypatch.setattr(subprocess, "Popen", fake_popen)
+    world = SumoWorld(load_scenario(SCENARIOS["cut_in"]), 0, backend="traci", gui=True,
+                      gui_delay_ms=150)
+    with pytest.raises(OSError, match="no display"):
+        world.reset()
+    world.close()
+    cmd = seen[0]
+    assert Path(cmd[0]).name == "sumo-gui"
+    assert cmd[cmd.index("--delay") + 1] == "150.0"
+    assert "--start" in cmd and "--quit-on-end" in cmd and "--remote-port" in cmd
+    with pytest.raises(ValueError, match="backend traci"):
+        SumoWorld(load_scenario(SCENARIOS["cut_in"]), 0, gui=True)
