@@ -63,7 +63,7 @@ CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
     ("infinite gap", [*NONE, "--gap", "inf"], 2, ("--gap", "dangerous.d_gap", "finite")),
     ("NaN gap", [*NONE, "--gap", "nan"], 2, ("--gap", "dangerous.d_gap", "finite")),
     ("gap beyond the road", [*NONE, "--gap", "2000"], 2,
-     ("--gap", "dangerous.d_gap", "beyond the end", "at t = 0")),
+     ("--gap", "dangerous.d_gap", "would depart beyond the end", "the route's first edge")),
     ("leader runs off the road", [*NONE, "--gap", "1000"], 2,
      ("dangerous.d_gap", "beyond the end", "at its initial speed")),
     ("ego beyond the road", [*NONE, "--set", "scenario.ego.position=1150"], 2,

@@ -64,13 +64,14 @@ def test_the_collision_and_ssm_outputs_record_the_crash(tmp_path: Path) -> None:
 @pytest.mark.parametrize("name", list(SCENARIOS))
 def test_traci_and_libsumo_give_the_same_bytes_for_every_method(tmp_path: Path,
                                                                 name: str) -> None:
-    methods = [m for m in METHODS if m != "schedule"]
-    for method in methods:
+    for method in METHODS:
+        extra = ["--schedule", "0.5:voice,1.5:alarm"] if method == "schedule" else []
         files = []
         for backend in ("libsumo", "traci"):
             out = tmp_path / f"{method}_{backend}"
             assert main(["run", SCENARIOS[name], "--method", method, "--gap", "13.5",
-                         "--seed", "4", "--out", str(out), "--backend", backend]) == 0
+                         "--seed", "4", "--out", str(out), "--backend", backend,
+                         *extra]) == 0
             files.append({f: (out / f).read_bytes()
                           for f in ("steps.csv", "episodes.csv", "decisions.csv")
                           if (out / f).exists()})

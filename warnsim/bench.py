@@ -33,7 +33,8 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     same episode in SUMO with no Python logic (start, the insertion step and 80 steps, close),
     the floor ``none_vs_bare_sumo`` and ``pomdp_vs_bare_sumo`` are measured against (issue 17:
     the figures that count); ``traci_full``: the ``full`` episode with ``--backend traci``
-    (the ``sumo`` binary over a socket), and ``traci_vs_libsumo`` its time over libsumo's.
+    (the ``sumo`` binary over a socket), and ``traci_vs_libsumo`` its time over libsumo's;
+    ``curved_full``: the ``full`` episode on the curved road (``sumo_scenarios/curved/``).
     """
     import libsumo
 
@@ -63,6 +64,15 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
         if i >= warmup and not r.summary["collided"]:
             pomdp_times.append(time.perf_counter() - t0)
     out["pomdp"] = _stats(pomdp_times)
+    curved = load_scenario(ROOT / "sumo_scenarios" / "curved" / "hard_brake.yaml").with_gap(13.5)
+    cfg = load_config(None, {"driver.initial_mode": "safe"})
+    curved_times = []  # the same full episode on the curved road (route coordinates)
+    for i in range(warmup + max(20, n // 4)):
+        t0 = time.perf_counter()
+        run_episode(curved, cfg, make_method("none"), seed=i, record_steps=False)
+        if i >= warmup:
+            curved_times.append(time.perf_counter() - t0)
+    out["curved_full"] = _stats(curved_times)
     traci_times = []  # the same full episodes over TraCI (the sumo binary of eclipse-sumo)
     cfg = load_config(None, {"driver.initial_mode": "safe"})
     for i in range(2 + max(10, n // 10)):
@@ -236,6 +246,7 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                               "bare_sumo_p50_ms": res["bare_sumo"]["p50_ms"],
                               "none_vs_bare_sumo": res["none_vs_bare_sumo"],
                               "pomdp_vs_bare_sumo": res["pomdp_vs_bare_sumo"],
+                              "curved_full_p50_ms": res["curved_full"]["p50_ms"],
                               "traci_full_p50_ms": res["traci_full"]["p50_ms"],
                               "traci_vs_libsumo": res["traci_vs_libsumo"],
                               "episodes_per_s_full": res["episodes_per_s_full"]}))
@@ -255,6 +266,8 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                   f"logic): p50 {res['bare_sumo']['p50_ms']:.2f} ms")
             print(f"  none_vs_bare_sumo {res['none_vs_bare_sumo']:.2f}, pomdp_vs_bare_sumo "
                   f"{res['pomdp_vs_bare_sumo']:.2f}")
+            print(f"  the full episode on the curved road: p50 "
+                  f"{res['curved_full']['p50_ms']:.2f} ms")
             print(f"  the full episode over TraCI (--backend traci): p50 "
                   f"{res['traci_full']['p50_ms']:.1f} ms, {res['traci_vs_libsumo']:.1f}x "
                   "libsumo")

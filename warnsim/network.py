@@ -1,15 +1,17 @@
 """What a scenario's SUMO files say about the road, read once at load time (no libsumo).
 
-A scenario's vehicles drive on the route ``road`` of its route files. Today's scenes are on
-that route's first edge (positions are distances along it), so the load-time checks of
-:mod:`warnsim.scenario` need: the files exist and parse, the route exists, and its first
-edge's length, lane count and lane widths. The network is read with SUMO's own ``sumolib``;
+A scenario's vehicles drive on the route ``road`` of its route files: they depart on its
+first edge, and positions are distances along the route (the SUMO adapter's route
+coordinates). The load-time checks of :mod:`warnsim.scenario` need: the files exist and
+parse, the route exists and its edges connect, its first edge's length, lane count and
+lane widths, and the route's whole length. The network is read with SUMO's own ``sumolib``;
 results are cached per file and modification time, so a sweep reads each network once.
 """
 
 from __future__ import annotations
 
 import functools
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,6 +32,8 @@ class Road:
     lane_widths: tuple[float, ...]  # m, right (index 0) to left
     net_file: str
     route_files: tuple[str, ...]
+    route_length: float = math.inf  # m, the whole route along its rightmost lanes
+    edges: tuple[str, ...] = ()  # the route's edges
 
     @property
     def lanes(self) -> int:
@@ -90,18 +94,33 @@ def _read_road(cfg_path: str, _mtime_ns: int) -> Road:
         raise ConfigError(cfg_path, "sumocfg", f"no route {ROUTE_ID!r} with edges in "
                           f"{', '.join(map(str, route_files))}")
     try:
-        net = sumolib.net.readNet(str(net_file))
+        net = sumolib.net.readNet(str(net_file), withInternal=True)
     except Exception as exc:  # sumolib raises whatever its SAX parser meets
         raise ConfigError(cfg_path, "sumocfg", f"network {net_file} could not be read: "
                           f"{type(exc).__name__}: {exc}") from None
-    if not net.hasEdge(edges[0]):
-        raise ConfigError(cfg_path, "sumocfg", f"route {ROUTE_ID!r} starts on edge "
-                          f"{edges[0]!r}, which {net_file} does not have")
+    for i, e in enumerate(edges):
+        if not net.hasEdge(e):
+            raise ConfigError(cfg_path, "sumocfg", f"route {ROUTE_ID!r} has edge {e!r} "
+                              f"(edge {i} of the route), which {net_file} does not have")
+    route_length = 0.0
+    for k, e in enumerate(edges):
+        edge = net.getEdge(e)
+        route_length += edge.getLanes()[0].getLength()
+        if k + 1 < len(edges):
+            nxt = net.getEdge(edges[k + 1])
+            conns = edge.getConnections(nxt)
+            if not conns:
+                raise ConfigError(cfg_path, "sumocfg", f"route {ROUTE_ID!r}: edge {e!r} does "
+                                  f"not lead to {edges[k + 1]!r} in {net_file}")
+            via = conns[0].getViaLaneID()
+            if via:
+                route_length += net.getLane(via).getLength()
     edge = net.getEdge(edges[0])
     lanes = edge.getLanes()
     return Road(edge=edges[0], length=min(lane.getLength() for lane in lanes),
                 lane_widths=tuple(lane.getWidth() for lane in lanes), net_file=str(net_file),
-                route_files=tuple(str(f) for f in route_files))
+                route_files=tuple(str(f) for f in route_files), route_length=route_length,
+                edges=tuple(edges))
 
 
 __all__ = ["ROUTE_ID", "Road", "read_road"]

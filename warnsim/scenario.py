@@ -518,13 +518,17 @@ def check_geometry(sc: Scenario, road: Road, source: str, gap_source: str | None
         if rear < 0.0:
             raise fail(p, key, f"vehicle {p.vid!r} would start with its rear at x = {rear:.2f} "
                        "m, before the road begins (move the ego forward: ego.position)")
+        if p.front > road.length:
+            raise fail(p, key, f"vehicle {p.vid!r} (front at x = {p.front:.2f} m) would depart "
+                       f"beyond the end of {where} ({road.length:g} m), the route's first "
+                       "edge, where every vehicle departs")
         end = p.front + p.speed * sc.duration
-        if end > road.length:
-            when = "at t = 0" if p.front > road.length else (
-                f"at t = {(road.length - p.front) / p.speed:.2f} s at its initial speed")
+        if end > road.route_length:
             raise fail(p, key, f"vehicle {p.vid!r} (front at x = {p.front:.2f} m) would run "
-                       f"beyond the end of {where} ({road.length:g} m) {when}; the episode "
-                       f"lasts {sc.duration:g} s")
+                       f"beyond the end of route {', '.join(road.edges)} "
+                       f"({road.route_length:g} m) at t = "
+                       f"{(road.route_length - p.front) / p.speed:.2f} s at its initial speed; "
+                       f"the episode lasts {sc.duration:g} s")
     for key, _, script in sc.scripts():
         for i, m in enumerate(script.manoeuvres):
             if m.type == "cut_out" and m.to_lane >= road.lanes:  # type: ignore[operator]

@@ -1,5 +1,17 @@
 """The SUMO adapter: the only module of warnsim that imports libsumo.
 
+The scene is in the ego's **route coordinates**, read from SUMO's own lane coordinates:
+``s`` is the distance along the ego's route (the edges before the vehicle's, and the
+junction lane between them, plus its lane position), ``y`` the lateral offset from the
+right edge of the route's first edge (the centre of the vehicle's lane, from the lane
+widths, plus SUMO's lateral position in the lane); where the lane count changes between two
+edges, the lanes that a connection joins line up (a lane added on the right shifts the next
+edge's lanes by its width). A curved or multi-edge road therefore gives the same gaps,
+speeds and in-path decisions as a straight one (tested: the paper's scenarios on an arc
+reproduce the straight road's episodes), and no part of warnsim past this module knows the
+geometry. A vehicle on an edge off the ego's route has no route coordinate: a
+:class:`SumoError` names it.
+
 SUMO is the world. It is started with:
 
 - ``--step-method.ballistic true``: the ego's position advances by ``(v + v') / 2 * dt``,
@@ -48,9 +60,10 @@ from warnsim.scenario import Placement, Scenario, VehicleType, placements
 from warnsim.scene import DANGEROUS, EGO, Scene, trigger_view
 from warnsim.script import ScriptRunner
 
-_VARS = (libsumo.constants.VAR_POSITION, libsumo.constants.VAR_SPEED,
+_VARS = (libsumo.constants.VAR_LANEPOSITION, libsumo.constants.VAR_SPEED,
          libsumo.constants.VAR_ACCELERATION, libsumo.constants.VAR_LANE_INDEX,
-         libsumo.constants.VAR_SPEED_LAT)
+         libsumo.constants.VAR_SPEED_LAT, libsumo.constants.VAR_LANEPOSITION_LAT,
+         libsumo.constants.VAR_ROAD_ID)
 
 _open_world: SumoWorld | None = None
 BACKENDS = ("libsumo", "traci")
@@ -216,10 +229,9 @@ class SumoWorld:
             if vid in speed_controlled:
                 api.vehicle.setSpeedMode(vid, 0)
             api.vehicle.setLaneChangeMode(vid, 0)
+        self._route_frame(api)
         edge = api.vehicle.getRoadID(EGO)
-        self._lane_y = [api.lane.getShape(f"{edge}_{i}")[0][1]
-                        for i in range(api.edge.getLaneNumber(edge))]
-        self._lane_ys = tuple(self._lane_y)
+        self._lane_ys = self._lane_centres[edge]
         self._ids = tuple(p.vid for p in init if p.vid != EGO)
         types = {p.vid: p.vtype for p in init}
         self._len = np.array([types[v].length for v in self._ids])
@@ -229,6 +241,41 @@ class SumoWorld:
         self.collisions = []
         self._scene = self.scene()
         return self._scene
+
+    def _route_frame(self, api: Any) -> None:
+        """Offsets of the ego's route: the distance from the route's start to the start of
+        each of its edges and of the junction lanes between them, and each edge's lane
+        centres from its right edge (lane widths)."""
+        offsets: dict[str, float] = {}
+        centres: dict[str, tuple[float, ...]] = {}
+        at = shift = 0.0
+        route = list(api.vehicle.getRoute(EGO))
+        for k, edge in enumerate(route):
+            offsets[edge] = at
+            n = api.edge.getLaneNumber(edge)
+            widths = [api.lane.getWidth(f"{edge}_{i}") for i in range(n)]
+            centres[edge] = tuple(shift + sum(widths[:i]) + 0.5 * widths[i] for i in range(n))
+            length = api.lane.getLength(f"{edge}_0")
+            if k + 1 < len(route):
+                # (from lane, to lane, junction lane) of each connection to the next edge
+                links = [(i, int(lk[0].rsplit("_", 1)[1]), lk[4]) for i in range(n)
+                         for lk in api.lane.getLinks(f"{edge}_{i}")
+                         if lk[0].rsplit("_", 1)[0] == route[k + 1]]
+                for _, _, lane_id in links:
+                    if lane_id:
+                        internal = lane_id.rsplit("_", 1)[0]
+                        offsets.setdefault(internal, at + length)
+                        centres.setdefault(internal, centres[edge])
+                if links:
+                    i, j, via = links[0]  # lanes joined by the first connection line up
+                    nxt = route[k + 1]
+                    w_next = [api.lane.getWidth(f"{nxt}_{m}") for m in range(j + 1)]
+                    shift = centres[edge][i] - (sum(w_next[:j]) + 0.5 * w_next[j])
+                    if via:
+                        length += api.lane.getLength(via)
+            at += length
+        self._offsets = offsets
+        self._lane_centres = centres
 
     def _start_traci(self, args: list[str]) -> Any:
         """Start the ``sumo`` (``sumo-gui``) binary on a free port and connect to it."""
@@ -293,19 +340,31 @@ class SumoWorld:
             raise SumoError(f"{self.sc.name}: vehicle(s) {', '.join(gone)} left the network at "
                             f"t = {self.t:.2f} s (the road ended: shorten the scenario's "
                             "duration or start the vehicles further back)")
-        pos, spd, acc, lane, lat = _VARS
-        ego = res[EGO]
+        pos, spd, acc, lane, lat, pos_lat, road = _VARS
+        offsets, centres = self._offsets, self._lane_centres
         n = len(self._ids)
         s, v, a, y, vy, ln = (np.empty(n) for _ in range(6))
+
+        def frame(vid: str, r: dict) -> tuple[float, float]:
+            edge = r[road]
+            if edge not in offsets:
+                raise SumoError(f"{self.sc.name}: vehicle {vid} is on edge {edge!r} at t = "
+                                f"{self.t:.2f} s, off the ego's route "
+                                f"({', '.join(e for e in offsets if not e.startswith(':'))})")
+            return offsets[edge] + r[pos], centres[edge][int(r[lane])] + r[pos_lat]
+
         for i, vid in enumerate(self._ids):
             r = res[vid]
-            s[i], y[i] = r[pos]
+            s[i], y[i] = frame(vid, r)
             v[i], a[i], ln[i], vy[i] = r[spd], r[acc], r[lane], r[lat]
-        return Scene(t=self.t, ego_s=ego[pos][0], ego_v=ego[spd], ego_a=ego[acc],
-                     ego_y=ego[pos][1], ego_lane=int(ego[lane]), ego_length=self._ego_len,
-                     ego_lane_y=self._lane_y[int(ego[lane])], lane_width=self.sc.lane_width,
+        ego = res[EGO]
+        ego_s, ego_y = frame(EGO, ego)
+        ego_lanes = centres[ego[road]]
+        return Scene(t=self.t, ego_s=ego_s, ego_v=ego[spd], ego_a=ego[acc],
+                     ego_y=ego_y, ego_lane=int(ego[lane]), ego_length=self._ego_len,
+                     ego_lane_y=ego_lanes[int(ego[lane])], lane_width=self.sc.lane_width,
                      ids=self._ids, s=s, v=v, a=a, y=y, vy=vy, lane=ln.astype(int),
-                     length=self._len, width=self._wid, lane_ys=self._lane_ys,
+                     length=self._len, width=self._wid, lane_ys=ego_lanes,
                      scripts=tuple((r.vid, r.state) for r in self._runners))
 
     def _script(self) -> None:

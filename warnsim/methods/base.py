@@ -1,4 +1,13 @@
-"""The interface every warning method implements."""
+"""The interface every warning method implements: warnsim's public API for plug-ins.
+
+A method outside warnsim subclasses :class:`WarningMethod`, sets ``name`` and implements
+``decide`` (README, "Add your own method"; ``examples/headway.py`` is a complete one). It is
+named ``file.py:Class``, ``module:Class`` or by an entry point of the group
+``warnsim.methods`` (:mod:`warnsim.methods`). What it may rely on: the hooks below are called
+in the order documented, one instance serves one episode at a time, the observation never
+holds the driver's true mode unless the class sets ``oracle = True``, and whatever
+``last_decision`` returns becomes a row of ``decisions.csv``.
+"""
 
 from __future__ import annotations
 
@@ -46,7 +55,11 @@ class EpisodeContext:
 
 
 class WarningMethod(ABC):
-    """Decides a warning every planner ``dt``; one instance serves one episode at a time."""
+    """Decides a warning every planner ``dt``; one instance serves one episode at a time.
+
+    Lifetime of an episode: ``check`` (before SUMO starts; a sweep calls it for every
+    combination at load time), ``reset`` once, then per 0.1 s step ``observe`` and, every
+    ``planner.dt``, ``decide`` followed by ``last_decision``."""
 
     name: ClassVar[str]
     oracle: ClassVar[bool] = False
