@@ -3,7 +3,7 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup run test lint protocols paper-causal robustness
+.PHONY: setup run test lint protocols paper-causal robustness networks
 
 setup: $(VENV)/.installed
 
@@ -33,6 +33,11 @@ paper-causal: setup
 robustness: setup
 	$(BIN)/warnsim sweep runners/robustness.yaml --out results/robustness --resume
 	$(BIN)/warnsim report results/robustness
+
+# Other networks (runners/networks.yaml: the curved road, the motorway with SUMO traffic).
+networks: setup
+	$(BIN)/warnsim sweep runners/networks.yaml --out results/networks --resume
+	$(BIN)/warnsim report results/networks
 
 lint: setup
 	$(BIN)/ruff check .

@@ -235,6 +235,13 @@ CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
     ("experiment: a bad preset",
      [*SWEEP[:1], "{EXP:methods: [=>set: {driver.preset: textbook}\nmethods: [}",
       *SWEEP[2:]], 2, ("driver.preset", "must be one of paper, literature")),
+    # --- SUMO-native traffic
+    ("traffic: a flow's unknown type",
+     [*NONE, "--set", "scenario.traffic={flows: [{id: f, vtype: bus}]}"], 2,
+     ("traffic.flows.0.vtype", "unknown vehicle type 'bus'")),
+    ("traffic: a flow on a lane the road lacks",
+     [*NONE, "--set", "scenario.traffic={flows: [{id: f, depart_lane: '7'}]}"], 2,
+     ("traffic.flows.0.depart_lane", "lane 7 does not exist")),
     # --- plug-in methods
     ("plug-in: no module", [*RUN, "--method", "no_such_pkg.mod:X"], 2,
      ("--method", "cannot import module 'no_such_pkg.mod'",)),

@@ -7,6 +7,7 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -130,3 +131,125 @@ def test_bad_routes_are_one_error_naming_the_configuration(tmp_path: Path, capsy
                  f"scenario.sumocfg={cfg}"])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "sumocfg" in err
+
+
+MOTORWAY = ROOT / "sumo_scenarios" / "motorway" / "scenario.yaml"
+
+
+def test_sumo_traffic_comes_and_goes_and_is_seeded() -> None:
+    """The motorway's flow: SUMO inserts its vehicles during the episode, the scene holds
+    them from the step after, SUMO's lane-change model moves them; the same seed gives the
+    same traffic, another seed other traffic."""
+    sc = load_scenario(MOTORWAY)
+    runs = {}
+    for seed in (0, 0, 1):
+        with SumoWorld(sc, seed) as world:
+            scene = world.reset()
+            seen: dict[str, set[int]] = {}
+            counts = []
+            for _ in range(sc.n_steps):
+                scene = world.advance(scene.ego_v)
+                counts.append(len(scene.ids))
+                for vid, lane in zip(scene.ids, scene.lane, strict=True):
+                    seen.setdefault(vid, set()).add(int(lane))
+            runs.setdefault(seed, []).append((counts, {k: sorted(v) for k, v in seen.items()},
+                                              scene.s.tolist()))
+    (a, b), (c,) = runs[0], runs[1]
+    assert a == b  # reproducible
+    assert a[2] != c[2]  # another seed: other traffic
+    counts, lanes, _ = a
+    flow = [v for v in lanes if v.startswith("traffic.")]
+    assert len(flow) >= 5 and counts[-1] > counts[0]
+    assert any(len(v) > 1 for k, v in lanes.items() if k.startswith("traffic."))  # lane changes
+    placed = {"dangerous", "right_ahead", "left_ahead"}
+    assert all(len(lanes[v]) == 1 for v in placed)  # scenario vehicles keep their lanes
+
+
+def test_traffic_without_lane_changes_and_in_every_method() -> None:
+    sc = load_scenario(MOTORWAY, {"traffic.lane_change": False})
+    with SumoWorld(sc, 0) as world:
+        scene = world.reset()
+        lanes: dict[str, set[int]] = {}
+        for _ in range(sc.n_steps):
+            scene = world.advance(scene.ego_v)
+            for vid, lane in zip(scene.ids, scene.lane, strict=True):
+                lanes.setdefault(vid, set()).add(int(lane))
+    assert all(len(v) == 1 for v in lanes.values())
+    for method in METHOD_NAMES:
+        r = run_episode(load_scenario(MOTORWAY), load_config(), make_method(method), seed=2)
+        assert r.summary["scenario"] == "motorway"
+
+
+@pytest.mark.parametrize(("over", "key", "words"), [
+    ({"traffic.flows": [{"id": "f", "vtype": "bus"}]}, "traffic.flows.0.vtype",
+     "unknown vehicle type 'bus'"),
+    ({"traffic.flows": [{"id": "f", "depart_lane": "5"}]}, "traffic.flows.0.depart_lane",
+     "lane 5 does not exist"),
+    ({"traffic.flows": [{"id": "f", "depart_lane": "leftmost"}]},
+     "traffic.flows.0.depart_lane", "a lane index or one of random"),
+    ({"traffic.flows": [{"id": "f", "end": 99.0}]}, "traffic.flows.0.end",
+     "at most the episode's end"),
+    ({"traffic.flows": [{"id": "f"}, {"id": "f"}]}, "traffic.flows.1.id", "used twice"),
+    ({"traffic.route_files": ["nope.rou.xml"]}, "traffic.route_files.0", "not found"),
+    ({"traffic.flow": []}, "traffic.flow", "unknown key; allowed: flows"),
+    ({"traffic.flows": [{"id": "f", "vehs_per_hour": 0}]}, "traffic.flows.0.vehs_per_hour",
+     "must be in"),
+])
+def test_bad_traffic_is_one_error_naming_the_key(over: dict, key: str, words: str) -> None:
+    with pytest.raises(ConfigError) as exc:
+        load_scenario(MOTORWAY, over)
+    assert exc.value.path == key and words in exc.value.reason, str(exc.value)
+
+
+MERGE = ROOT / "sumo_scenarios" / "merge" / "scenario.yaml"
+
+
+def test_the_merging_car_is_in_the_path_along_ramp_junction_and_main_road() -> None:
+    """The on-ramp car: its position counts back from where the ramp joins, its lane lines
+    up with the lane it joins, so it is the ego's leader throughout, and its route
+    coordinate runs on without a jump from the ramp through the junction onto the road."""
+    sc = load_scenario(MERGE)
+    with SumoWorld(sc, 0) as world:
+        scene = world.reset()
+        track, edges = [], []
+        for _ in range(sc.n_steps):
+            i = scene.ids.index("merging")
+            track.append((scene.s[i], scene.y[i], scene.v[i]))
+            edges.append(world.api.vehicle.getRoadID("merging"))
+            li, _, _ = scene.leader()
+            assert scene.ids[li] == "merging"
+            scene = world.advance(scene.ego_v)
+    s, y, v = (np.array(c) for c in zip(*track, strict=True))
+    assert {"ramp", "main_out"} <= set(edges) and any(e.startswith(":") for e in edges)
+    np.testing.assert_allclose(np.diff(s), 0.5 * (v[1:] + v[:-1]) * sc.step_length, atol=1e-6)
+    assert np.all(np.abs(y - 1.6) < 1e-9)  # in the ego's lane (its centre 1.6 m)
+
+
+def test_the_merge_collides_unwarned_and_every_method_runs() -> None:
+    sc = load_scenario(MERGE)
+    none = run_episode(sc, load_config(), make_method("none"), seed=0).summary
+    assert none["collided"] == 1
+    for method in METHOD_NAMES:
+        r = run_episode(sc, load_config(), make_method(method), seed=1).summary
+        assert r["scenario"] == "merge"
+
+
+@pytest.mark.parametrize(("depart", "key", "words"), [
+    ({"edge": "nowhere", "route": "nowhere"}, "depart.edge", "does not exist"),
+    ({"edge": "ramp", "lane": 1, "pos": 100.0, "route": "ramp main_out"}, "depart.lane",
+     "lane 1 does not exist"),
+    ({"edge": "ramp", "pos": 900.0, "route": "ramp main_out"}, "depart.pos",
+     "must put the vehicle on edge 'ramp'"),
+    ({"edge": "ramp", "pos": 100.0, "route": "main_out"}, "depart.route",
+     "must start with its departure edge"),
+    ({"edge": "ramp", "pos": 100.0, "route": "ramp main_in"}, "depart.route",
+     "'ramp' does not lead to 'main_in'"),
+    ({"edge": "ramp", "pos": 200.0, "route": "ramp"}, "depart.route",
+     "beyond the end of its route"),
+])
+def test_bad_departures_are_one_error_naming_the_key(depart: dict, key: str,
+                                                     words: str) -> None:
+    over = {"scripted": [{"id": "merging", "speed": 10.0, "vtype": "car", "depart": depart}]}
+    with pytest.raises(ConfigError) as exc:
+        load_scenario(MERGE, over)
+    assert exc.value.path == f"scripted.0.{key}" and words in exc.value.reason, str(exc.value)

@@ -25,7 +25,8 @@ def _files(kind: str) -> list[Path]:
     if kind == "experiment":
         return [*sorted((ROOT / "runners").glob("*.yaml")), ROOT / "examples" / "experiment.yaml"]
     if kind == "scenario":
-        return sorted((ROOT / "sumo_scenarios").glob("*/scenario.yaml"))
+        return [*sorted((ROOT / "sumo_scenarios").glob("*/scenario.yaml")),
+                *sorted((ROOT / "sumo_scenarios" / "curved").glob("*.yaml"))]
     if kind == "family":
         return sorted((ROOT / "sumo_scenarios" / "protocols").glob("*.yaml"))
     return [*sorted((ROOT / "results").glob("*/configs/*.yaml")),

@@ -34,7 +34,8 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     the floor ``none_vs_bare_sumo`` and ``pomdp_vs_bare_sumo`` are measured against (issue 17:
     the figures that count); ``traci_full``: the ``full`` episode with ``--backend traci``
     (the ``sumo`` binary over a socket), and ``traci_vs_libsumo`` its time over libsumo's;
-    ``curved_full``: the ``full`` episode on the curved road (``sumo_scenarios/curved/``).
+    ``curved_full``, ``merge_full``: a SAFE driver's episode on the curved road and on the
+    merge (``sumo_scenarios/curved/``, ``merge/``; the merge's 10 s, three edges).
     """
     import libsumo
 
@@ -64,15 +65,17 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
         if i >= warmup and not r.summary["collided"]:
             pomdp_times.append(time.perf_counter() - t0)
     out["pomdp"] = _stats(pomdp_times)
-    curved = load_scenario(ROOT / "sumo_scenarios" / "curved" / "hard_brake.yaml").with_gap(13.5)
     cfg = load_config(None, {"driver.initial_mode": "safe"})
-    curved_times = []  # the same full episode on the curved road (route coordinates)
-    for i in range(warmup + max(20, n // 4)):
-        t0 = time.perf_counter()
-        run_episode(curved, cfg, make_method("none"), seed=i, record_steps=False)
-        if i >= warmup:
-            curved_times.append(time.perf_counter() - t0)
-    out["curved_full"] = _stats(curved_times)
+    for label, path in (("curved_full", ROOT / "sumo_scenarios" / "curved" / "hard_brake.yaml"),
+                        ("merge_full", ROOT / "sumo_scenarios" / "merge" / "scenario.yaml")):
+        other = load_scenario(path)  # the full episode on another network
+        other_times = []
+        for i in range(warmup + max(20, n // 4)):
+            t0 = time.perf_counter()
+            run_episode(other, cfg, make_method("none"), seed=i, record_steps=False)
+            if i >= warmup:
+                other_times.append(time.perf_counter() - t0)
+        out[label] = {**_stats(other_times), "steps": other.n_steps}
     traci_times = []  # the same full episodes over TraCI (the sumo binary of eclipse-sumo)
     cfg = load_config(None, {"driver.initial_mode": "safe"})
     for i in range(2 + max(10, n // 10)):
@@ -247,6 +250,7 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                               "none_vs_bare_sumo": res["none_vs_bare_sumo"],
                               "pomdp_vs_bare_sumo": res["pomdp_vs_bare_sumo"],
                               "curved_full_p50_ms": res["curved_full"]["p50_ms"],
+                              "merge_full_p50_ms": res["merge_full"]["p50_ms"],
                               "traci_full_p50_ms": res["traci_full"]["p50_ms"],
                               "traci_vs_libsumo": res["traci_vs_libsumo"],
                               "episodes_per_s_full": res["episodes_per_s_full"]}))
@@ -267,7 +271,8 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
             print(f"  none_vs_bare_sumo {res['none_vs_bare_sumo']:.2f}, pomdp_vs_bare_sumo "
                   f"{res['pomdp_vs_bare_sumo']:.2f}")
             print(f"  the full episode on the curved road: p50 "
-                  f"{res['curved_full']['p50_ms']:.2f} ms")
+                  f"{res['curved_full']['p50_ms']:.2f} ms; the merge ("
+                  f"{res['merge_full']['steps']} steps): {res['merge_full']['p50_ms']:.2f} ms")
             print(f"  the full episode over TraCI (--backend traci): p50 "
                   f"{res['traci_full']['p50_ms']:.1f} ms, {res['traci_vs_libsumo']:.1f}x "
                   "libsumo")

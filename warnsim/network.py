@@ -34,6 +34,30 @@ class Road:
     route_files: tuple[str, ...]
     route_length: float = math.inf  # m, the whole route along its rightmost lanes
     edges: tuple[str, ...] = ()  # the route's edges
+    edge_info: tuple[tuple[str, int, float], ...] = ()  # every edge: (id, lanes, length m)
+    links: tuple[tuple[str, str, float], ...] = ()  # (from, to, junction lane length m)
+
+    def edge_of(self, edge_id: str) -> tuple[int, float] | None:
+        """(lanes, length m) of an edge of the network, ``None`` if it has none such."""
+        for e, n, length in self.edge_info:
+            if e == edge_id:
+                return n, length
+        return None
+
+    def path_length(self, edges: tuple[str, ...]) -> float | str:
+        """The length of a route over ``edges`` (m), or what is wrong with it (a text)."""
+        via = {(a, b): v for a, b, v in self.links}
+        total = 0.0
+        for k, e in enumerate(edges):
+            info = self.edge_of(e)
+            if info is None:
+                return f"edge {e!r} does not exist in {self.net_file}"
+            total += info[1]
+            if k + 1 < len(edges):
+                if (e, edges[k + 1]) not in via:
+                    return f"edge {e!r} does not lead to {edges[k + 1]!r}"
+                total += via[(e, edges[k + 1])]
+        return total
 
     @property
     def lanes(self) -> int:
@@ -115,12 +139,18 @@ def _read_road(cfg_path: str, _mtime_ns: int) -> Road:
             via = conns[0].getViaLaneID()
             if via:
                 route_length += net.getLane(via).getLength()
+    info, links = [], []
+    for e in net.getEdges(withInternal=False):
+        info.append((e.getID(), e.getLaneNumber(), e.getLanes()[0].getLength()))
+        for nxt, conns in e.getOutgoing().items():
+            via = conns[0].getViaLaneID()
+            links.append((e.getID(), nxt.getID(), net.getLane(via).getLength() if via else 0.0))
     edge = net.getEdge(edges[0])
     lanes = edge.getLanes()
     return Road(edge=edges[0], length=min(lane.getLength() for lane in lanes),
                 lane_widths=tuple(lane.getWidth() for lane in lanes), net_file=str(net_file),
                 route_files=tuple(str(f) for f in route_files), route_length=route_length,
-                edges=tuple(edges))
+                edges=tuple(edges), edge_info=tuple(info), links=tuple(links))
 
 
 __all__ = ["ROUTE_ID", "Road", "read_road"]

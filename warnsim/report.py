@@ -313,6 +313,9 @@ def figures(out: Path, summary: pd.DataFrame) -> list[Path]:
         plt.close(fig)
         written.append(path)
 
+    single = [sc for sc in dict.fromkeys(summary.scenario) if gaps[sc] == 1]
+    if not scenarios and 0 < len(single) <= MAX_SCENARIO_PANELS:
+        written.append(_by_scenario_figure(plt, summary, single, fig_dir, at))
     if not exp_path.exists():
         return written
     methods = list(dict.fromkeys(summary.method))
@@ -349,6 +352,35 @@ def figures(out: Path, summary: pd.DataFrame) -> list[Path]:
         if steps is not None:
             written.append(_belief_figure(plt, steps, fig_dir, pick, at))
     return written
+
+
+MAX_SCENARIO_PANELS = 8
+"""A sweep without a gap sweep gets one panel per scenario, up to this many."""
+
+
+def _by_scenario_figure(plt: Any, summary: pd.DataFrame, scenarios: list[str], fig_dir: Path,
+                        at: str = "") -> Path:
+    """Mean ``reward_traj`` (± std) per method, one panel per scenario, each bar labelled
+    with the collision and take-over rates."""
+    fig, axes = plt.subplots(1, len(scenarios), figsize=(4.8 * len(scenarios), 4.4),
+                             squeeze=False)
+    for ax, sc in zip(axes[0], scenarios, strict=True):
+        block = summary[summary.scenario == sc]
+        x = np.arange(len(block))
+        ax.bar(x, block.reward_mean, yerr=block.reward_std, capsize=3, color="tab:blue",
+               alpha=0.75)
+        labels = [f"{r.method}  c {r.collision_rate:.2f} t {r.takeover_rate:.2f}"
+                  for r in block.itertuples()]
+        ax.set_xticks(x, labels, rotation=60, ha="right", fontsize=7)
+        ax.set_title(f"{sc}{at}", fontsize=9)
+        ax.set_ylabel("mean reward_traj (± std)")
+        ax.grid(alpha=0.3, axis="y")
+    fig.suptitle("per method: c = collision rate, t = take-over rate", fontsize=9)
+    fig.tight_layout()
+    path = fig_dir / "by_scenario.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
 
 
 def _belief_figure(plt: Any, steps: pd.DataFrame, fig_dir: Path, method: str, at: str = ""

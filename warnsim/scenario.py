@@ -256,9 +256,26 @@ class DangerousSpec:
 
 
 @dataclass(frozen=True)
+class DepartSpec:
+    """Where a vehicle departs when not on the ego's route relative to the ego: an edge of
+    the network, a lane of it, a position along it (front bumper, m), and its own route
+    (SUMO edge ids separated by spaces, starting with that edge)."""
+
+    edge: str = _f("road", "the edge it departs on")
+    lane: int = _f(0, "its lane there", lo=0)
+    pos: float = _f(0.0, "front bumper position along the edge, m", lo=0.0)
+    route: str = _f("road", "its route: edge ids separated by spaces, from the departure edge")
+
+    @property
+    def edges(self) -> tuple[str, ...]:
+        return tuple(self.route.split())
+
+
+@dataclass(frozen=True)
 class ScriptedSpec:
     """A further scripted vehicle (placed like a background vehicle, driven by its script
-    like the dangerous one)."""
+    like the dangerous one); with ``depart`` it starts on any edge (an on-ramp) on its own
+    route instead, and ``lane`` and ``offset`` are not used."""
 
     id: str = _f("scripted", "vehicle id (unique)")
     lane: int = _f(0, "initial lane", lo=0)
@@ -266,6 +283,8 @@ class ScriptedSpec:
     speed: float = _f(11.0, "initial speed, m/s", lo=0.0, hi=MAX_SPEED)
     vtype: str = _f("car", "vehicle type id")
     manoeuvres: Script = _f(Script(), "its manoeuvres, run in order")
+    depart: DepartSpec | None = _f(None, "departure on an edge of its own route (an on-ramp); "
+                                   "null: on the ego's route at lane and offset")
 
     @classmethod
     def from_yaml(cls, value: Any, where: Where) -> ScriptedSpec:
@@ -330,6 +349,80 @@ class Background:
 
 
 @dataclass(frozen=True)
+class FlowSpec:
+    """A SUMO ``flow`` of background vehicles on the ego's route: SUMO inserts them (at the
+    route's start unless ``depart_pos`` says otherwise) and drives them with its IDM and,
+    with ``traffic.lane_change``, its lane-change model; SUMO's seed (the episode's) makes
+    the draws reproducible."""
+
+    id: str = _f("flow", "flow id (its vehicles are FLOW.0, FLOW.1, ...)")
+    vtype: str = _f("car", "vehicle type id")
+    vehs_per_hour: float = _f(1200.0, "insertion rate, vehicles per hour", lo=0.0,
+                              lo_open=True, hi=20000.0)
+    begin: float = _f(0.0, "first insertion, s", lo=0.0)
+    end: float | None = _f(None, "last insertion, s; null: the episode's end", lo=0.0)
+    depart_lane: str = _f("random", "SUMO departLane: random, free, allowed, best, first or "
+                          "a lane index")
+    depart_speed: str = _f("desired", "SUMO departSpeed: desired, max, random, avg, speedLimit "
+                           "or m/s")
+    depart_pos: str = _f("base", "SUMO departPos: base, random, free or m")
+    speed_factor: str = _f("1", "SUMO speedFactor: a number or a distribution such as "
+                           "norm(1,0.1,0.2,2) (drivers faster or slower than v0)")
+    desired_speed: float | None = _f(None, "the vehicles' IDM v0, m/s; null: the route's "
+                                     "speed limit", lo=0.0, lo_open=True, hi=MAX_SPEED)
+
+
+@dataclass(frozen=True)
+class Traffic:
+    """SUMO-native background traffic: ``flows`` on the ego's route, extra SUMO
+    ``route_files`` (with their own vTypes, vehicles and flows, relative to the scenario
+    file), and whether these vehicles change lanes by SUMO's lane-change model. Its vehicles
+    come and go: the scene holds whichever are on the road."""
+
+    flows: tuple[FlowSpec, ...] = ()
+    route_files: tuple[str, ...] = ()
+    lane_change: bool = True
+
+    KEYS: ClassVar[tuple[str, ...]] = ("flows", "route_files", "lane_change")
+
+    @classmethod
+    def from_yaml(cls, value: Any, where: Where) -> Traffic:
+        if value is None:
+            return cls()
+        if not isinstance(value, Mapping):
+            raise where.error(f"must be a mapping of {', '.join(cls.KEYS)}, got "
+                              f"{_tname(value)}")
+        for key in value:
+            if key not in cls.KEYS:
+                raise where.child(str(key)).error(f"unknown key; allowed: {', '.join(cls.KEYS)}")
+        flows_in = value.get("flows") or []
+        if not isinstance(flows_in, list):
+            raise where.child("flows").error(f"must be a list of flows, got {_tname(flows_in)}")
+        flows = tuple(_build_dataclass(FlowSpec, f, where.child("flows").child(str(i)))
+                      for i, f in enumerate(flows_in))
+        ids = [f.id for f in flows]
+        for i, fid in enumerate(ids):
+            if fid in ids[:i] or fid in ("ego", "dangerous"):
+                raise where.child("flows").child(str(i)).child("id").error(
+                    f"flow id {fid!r} is used twice or reserved (ego, dangerous)")
+        files = value.get("route_files") or []
+        if not isinstance(files, list) or not all(isinstance(f, str) and f for f in files):
+            raise where.child("route_files").error("must be a list of route file paths")
+        lc = value.get("lane_change", True)
+        if not isinstance(lc, bool):
+            raise where.child("lane_change").error(f"must be true or false, got {lc!r}")
+        return cls(flows, tuple(files), lc)
+
+    def to_yaml(self) -> Any:
+        return {"flows": [to_plain(f) for f in self.flows],
+                "route_files": list(self.route_files), "lane_change": self.lane_change}
+
+    @property
+    def active(self) -> bool:
+        return bool(self.flows or self.route_files)
+
+
+@dataclass(frozen=True)
 class VehicleTypes:
     types: tuple[tuple[str, VehicleType], ...] = (("ego", VehicleType()), ("car", VehicleType()))
 
@@ -362,6 +455,7 @@ class Scenario:
     dangerous: DangerousSpec = _f(DangerousSpec(), "the active dangerous vehicle")
     scripted: ScriptedVehicles = _f(ScriptedVehicles(), "further scripted vehicles")
     background: Background = _f(Background(), "background vehicles")
+    traffic: Traffic = _f(Traffic(), "SUMO-native background traffic (flows, route files)")
     base_dir: str = field(default="", compare=False, metadata={"doc": "internal",
                                                                "internal": True})
     protocol: ProtocolCase | None = field(default=None, compare=False,
@@ -374,7 +468,9 @@ class Scenario:
                             *[(f"scripted.{i}.vtype", v.vtype)
                               for i, v in enumerate(self.scripted.vehicles)],
                             *[(f"background.{i}.vtype", b.vtype)
-                              for i, b in enumerate(self.background.vehicles)]]:
+                              for i, b in enumerate(self.background.vehicles)],
+                            *[(f"traffic.flows.{i}.vtype", f.vtype)
+                              for i, f in enumerate(self.traffic.flows)]]:
             if vtype not in types:
                 raise ConfigError("scenario", path, f"unknown vehicle type {vtype!r}; defined: "
                                   f"{', '.join(types)}")
@@ -434,6 +530,11 @@ class Scenario:
         return Path(self.base_dir) / self.sumocfg
 
     @property
+    def traffic_files(self) -> tuple[str, ...]:
+        """``traffic.route_files``, relative to the scenario file."""
+        return tuple(str(Path(self.base_dir) / f) for f in self.traffic.route_files)
+
+    @property
     def n_steps(self) -> int:
         return round(self.duration / self.step_length)
 
@@ -465,6 +566,11 @@ class Placement(NamedTuple):
     speed: float  # m/s
     max_speed: float  # m/s, its SUMO vType's maxSpeed (the IDM v0 of a SUMO-driven vehicle)
     key: str  # e.g. "background.2", for error messages
+    depart: DepartSpec | None = None  # on its own route from this edge (front: along it)
+
+
+DEPART_LANES = ("random", "free", "allowed", "best", "first")
+"""SUMO's named departLane values a flow may use."""
 
 
 def placements(sc: Scenario) -> list[Placement]:
@@ -484,6 +590,10 @@ def placements(sc: Scenario) -> list[Placement]:
            Placement("dangerous", d.vtype, d_t, d.lane, d_front, d.speed, MAX_SPEED,
                      "dangerous")]
     for i, v in enumerate(sc.scripted.vehicles):
+        if v.depart is not None:
+            out.append(Placement(v.id, v.vtype, sc.vehicle_types[v.vtype], v.depart.lane,
+                                 v.depart.pos, v.speed, MAX_SPEED, f"scripted.{i}", v.depart))
+            continue
         out.append(Placement(v.id, v.vtype, sc.vehicle_types[v.vtype], v.lane,
                              sc.ego.position + v.offset, v.speed, MAX_SPEED, f"scripted.{i}"))
     for i, b in enumerate(sc.background.vehicles):
@@ -495,6 +605,34 @@ def placements(sc: Scenario) -> list[Placement]:
 
 def _position_key(p: Placement) -> str:
     return {"ego": "ego.position", "dangerous": "dangerous.d_gap"}.get(p.key, f"{p.key}.offset")
+
+
+def _check_depart(p: Placement, sc: Scenario, road: Road, fail: Any) -> None:
+    """A vehicle departing on an edge of its own route: the edge, lane and position exist,
+    the route starts there and connects, and the vehicle stays on it at its initial speed."""
+    d = p.depart
+    key = f"{p.key}.depart"
+    info = road.edge_of(d.edge)  # type: ignore[union-attr]
+    if info is None:
+        raise fail(None, f"{key}.edge", f"edge {d.edge!r} does not exist in "  # type: ignore
+                   f"{road.net_file}")
+    lanes, length = info
+    if d.lane >= lanes:  # type: ignore[union-attr]
+        raise fail(None, f"{key}.lane", f"lane {d.lane} does not exist: edge {d.edge!r} "  # type: ignore
+                   f"has {lanes} lane(s), 0 to {lanes - 1}")
+    if d.pos > length or d.pos < p.vtype.length:  # type: ignore[union-attr]
+        raise fail(None, f"{key}.pos", f"must put the vehicle on edge {d.edge!r} "  # type: ignore
+                   f"({p.vtype.length:g} to {length:g} m for its length), got {d.pos:g}")
+    edges = d.edges  # type: ignore[union-attr]
+    if not edges or edges[0] != d.edge:  # type: ignore[union-attr]
+        raise fail(None, f"{key}.route", f"must start with its departure edge {d.edge!r}, "  # type: ignore
+                   f"got {d.route!r}")
+    total = road.path_length(edges)
+    if isinstance(total, str):
+        raise fail(None, f"{key}.route", total)
+    if d.pos + p.speed * sc.duration > total:  # type: ignore[union-attr]
+        raise fail(None, f"{key}.route", f"vehicle {p.vid!r} would run beyond the end of its "
+                   f"route ({total:g} m) within the episode at its initial speed")
 
 
 def check_geometry(sc: Scenario, road: Road, source: str, gap_source: str | None = None
@@ -510,6 +648,9 @@ def check_geometry(sc: Scenario, road: Road, source: str, gap_source: str | None
     where = f"edge {road.edge!r} of {road.net_file}"
     ps = placements(sc)
     for p in ps:
+        if p.depart is not None:  # on its own route
+            _check_depart(p, sc, road, fail)
+            continue
         if p.lane >= road.lanes:
             raise fail(None, f"{p.key}.lane", f"lane {p.lane} does not exist: {where} has "
                        f"{road.lanes} lane(s), 0 to {road.lanes - 1}")
@@ -529,6 +670,20 @@ def check_geometry(sc: Scenario, road: Road, source: str, gap_source: str | None
                        f"({road.route_length:g} m) at t = "
                        f"{(road.route_length - p.front) / p.speed:.2f} s at its initial speed; "
                        f"the episode lasts {sc.duration:g} s")
+    for i, f in enumerate(sc.traffic.flows):
+        if f.depart_lane.isdigit() and int(f.depart_lane) >= road.lanes:
+            raise fail(None, f"traffic.flows.{i}.depart_lane", f"lane {f.depart_lane} does "
+                       f"not exist: {where} has {road.lanes} lane(s)")
+        if not f.depart_lane.isdigit() and f.depart_lane not in DEPART_LANES:
+            raise fail(None, f"traffic.flows.{i}.depart_lane", f"must be a lane index or one "
+                       f"of {', '.join(DEPART_LANES)}, got {f.depart_lane!r}")
+        end = sc.duration if f.end is None else f.end
+        if not f.begin < end <= sc.duration:
+            raise fail(None, f"traffic.flows.{i}.end", f"must be after begin ({f.begin:g} s) "
+                       f"and at most the episode's end ({sc.duration:g} s), got {end:g}")
+    for i, rf in enumerate(sc.traffic_files):
+        if not Path(rf).is_file():
+            raise fail(None, f"traffic.route_files.{i}", f"route file {rf} not found")
     for key, _, script in sc.scripts():
         for i, m in enumerate(script.manoeuvres):
             if m.type == "cut_out" and m.to_lane >= road.lanes:  # type: ignore[operator]
@@ -536,7 +691,9 @@ def check_geometry(sc: Scenario, road: Road, source: str, gap_source: str | None
                            f"exist: {where} has {road.lanes} lane(s), 0 to {road.lanes - 1}")
     for i, p in enumerate(ps):
         for q in ps[:i]:
-            if p.lane == q.lane and p.front - p.vtype.length < q.front \
+            same_edge = (p.depart.edge if p.depart else road.edge) == (
+                q.depart.edge if q.depart else road.edge)
+            if same_edge and p.lane == q.lane and p.front - p.vtype.length < q.front \
                     and q.front - q.vtype.length < p.front:
                 raise fail(p, _position_key(p), f"vehicle {p.vid!r} overlaps {q.vid!r} at t = "
                            f"0 on lane {p.lane} (x {p.front - p.vtype.length:.2f} to "

@@ -114,6 +114,12 @@ CUSTOM: dict[Any, Any] = {
     scmod.DangerousSpec: lambda: _scripted_spec(scmod.DangerousSpec),
     scmod.ScriptedVehicles: lambda: _list_of(scmod.ScriptedSpec, _scripted_spec),
     scmod.Background: lambda: _list_of(scmod.BackgroundSpec),
+    scmod.Traffic: lambda: {
+        "type": ["object", "null"], "additionalProperties": False,
+        "properties": {"flows": _list_of(scmod.FlowSpec),
+                       "route_files": {"type": ["array", "null"], "items": {"type": "string"}},
+                       "lane_change": {"type": "boolean"}},
+        "description": "SUMO-native background traffic"},
     scmod.VehicleTypes: lambda: {"type": "object", "minProperties": 1,
                              "additionalProperties": _dataclass(scmod.VehicleType)},
 }

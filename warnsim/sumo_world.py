@@ -9,8 +9,10 @@ edges, the lanes that a connection joins line up (a lane added on the right shif
 edge's lanes by its width). A curved or multi-edge road therefore gives the same gaps,
 speeds and in-path decisions as a straight one (tested: the paper's scenarios on an arc
 reproduce the straight road's episodes), and no part of warnsim past this module knows the
-geometry. A vehicle on an edge off the ego's route has no route coordinate: a
-:class:`SumoError` names it.
+geometry. An edge that leads into the route (an on-ramp) has route coordinates too, counted
+back from where it joins, its lanes lined up with those they join; a vehicle further off
+the route has none: a :class:`SumoError` names it. SUMO's own traffic (a scenario's
+``traffic``) comes and goes: the scene holds whichever of its vehicles are on the road.
 
 SUMO is the world. It is started with:
 
@@ -56,7 +58,7 @@ import libsumo
 import numpy as np
 
 from warnsim.network import read_road
-from warnsim.scenario import Placement, Scenario, VehicleType, placements
+from warnsim.scenario import MAX_SPEED, Placement, Scenario, VehicleType, placements
 from warnsim.scene import DANGEROUS, EGO, Scene, trigger_view
 from warnsim.script import ScriptRunner
 
@@ -124,9 +126,10 @@ def _vtype_xml(vid: str, t: VehicleType, max_speed: float) -> str:
             f'delta="{t.delta!r}" maxSpeed="{max_speed!r}" speedFactor="1" speedDev="0"/>\n')
 
 
-def _vehicle_xml(vid: str, vtype: str, lane: int, pos: float, speed: float) -> str:
-    return (f'    <vehicle id={quoteattr(vid)} type={quoteattr(vtype)} route="road" depart="0" '
-            f'departLane="{lane}" departPos="{pos!r}" departSpeed="{speed!r}" '
+def _vehicle_xml(vid: str, vtype: str, lane: int, pos: float, speed: float,
+                 route: str = "road") -> str:
+    return (f'    <vehicle id={quoteattr(vid)} type={quoteattr(vtype)} route={quoteattr(route)} '
+            f'depart="0" departLane="{lane}" departPos="{pos!r}" departSpeed="{speed!r}" '
             f'insertionChecks="none"/>\n')
 
 
@@ -175,7 +178,22 @@ class SumoWorld:
         for p in init:
             lines.append(_vtype_xml(f"__{p.vid}", p.vtype, p.max_speed))
         for p in init:
-            lines.append(_vehicle_xml(p.vid, f"__{p.vid}", p.lane, p.front, p.speed))
+            route = "road"
+            if p.depart is not None:  # its own route, from an edge of its own
+                route = f"__route_{p.vid}"
+                lines.append(f'    <route id={quoteattr(route)} '
+                             f'edges={quoteattr(" ".join(p.depart.edges))}/>\n')
+            lines.append(_vehicle_xml(p.vid, f"__{p.vid}", p.lane, p.front, p.speed, route))
+        for f in self.sc.traffic.flows:
+            t = self.sc.vehicle_types[f.vtype]
+            vt = _vtype_xml(f"__flow_{f.id}", t, f.desired_speed or MAX_SPEED)
+            lines.append(vt.replace('speedFactor="1"', f"speedFactor={quoteattr(f.speed_factor)}"))
+            end = self.sc.duration if f.end is None else f.end
+            lines.append(f'    <flow id={quoteattr(f.id)} type="__flow_{f.id}" route="road" '
+                         f'begin="{f.begin!r}" end="{end!r}" vehsPerHour="{f.vehs_per_hour!r}" '
+                         f'departLane={quoteattr(f.depart_lane)} '
+                         f'departSpeed={quoteattr(f.depart_speed)} '
+                         f'departPos={quoteattr(f.depart_pos)}/>\n')
         lines.append("</routes>\n")
         path = self.workdir / "vehicles.rou.xml"
         path.write_text("".join(lines))
@@ -184,7 +202,7 @@ class SumoWorld:
     def args(self, vehicles: Path) -> list[str]:
         # the sumocfg's own route files define the route; read (and checked) with the scenario
         road = read_road(self.sc.sumocfg_path, str(self.sc.sumocfg_path))
-        routes = ",".join([*road.route_files, str(vehicles)])
+        routes = ",".join([*road.route_files, *self.sc.traffic_files, str(vehicles)])
         args = ["sumo", "-c", str(self.sc.sumocfg_path), "--route-files", routes,
                 "--step-length", repr(self.dt), "--step-method.ballistic", "true",
                 "--collision.action", "warn", "--collision.mingap-factor", "0",
@@ -215,9 +233,11 @@ class SumoWorld:
         api.simulationStep()  # inserts every vehicle at its departPos: the scene at t = 0
         ids = api.vehicle.getIDList()
         expected = {p.vid for p in init}
-        if set(ids) != expected:
+        if not expected <= set(ids):
             raise SumoError(f"{self.sc.name}: SUMO inserted {sorted(ids)}, expected "
                             f"{sorted(expected)}")
+        traffic = [vid for vid in ids if vid not in expected]  # inserted by the flows
+        ids = [p.vid for p in init]
         sc = self.sc
         self._runners = [ScriptRunner(DANGEROUS, sc.dangerous.manoeuvres.manoeuvres,
                                       sc.dangerous.speed, sc.ego.lane, self.dt),
@@ -233,14 +253,41 @@ class SumoWorld:
         edge = api.vehicle.getRoadID(EGO)
         self._lane_ys = self._lane_centres[edge]
         self._ids = tuple(p.vid for p in init if p.vid != EGO)
+        self._placed = frozenset(self._ids)
         types = {p.vid: p.vtype for p in init}
         self._len = np.array([types[v].length for v in self._ids])
         self._wid = np.array([types[v].width for v in self._ids])
         self._ego_len = types[EGO].length
+        self._add_traffic(traffic)
         self.k = 0
         self.collisions = []
         self._scene = self.scene()
         return self._scene
+
+    def _add_traffic(self, vids: Sequence[str]) -> None:
+        """Subscribe to vehicles SUMO inserted by itself (flows, route files)."""
+        if not vids:
+            return
+        api = self.api
+        for vid in vids:
+            api.vehicle.subscribe(vid, _VARS)
+            if not self.sc.traffic.lane_change:
+                api.vehicle.setLaneChangeMode(vid, 0)
+        self._ids = (*self._ids, *vids)
+        self._len = np.append(self._len, [api.vehicle.getLength(v) for v in vids])
+        self._wid = np.append(self._wid, [api.vehicle.getWidth(v) for v in vids])
+
+    def _sync_traffic(self) -> None:
+        """After a step: the vehicles SUMO inserted join the scene, those that arrived leave
+        it (only SUMO's own traffic may leave: a scenario vehicle leaving is an error)."""
+        api = self.api
+        gone = set(api.simulation.getArrivedIDList()) - self._placed
+        if gone:
+            keep = [i for i, v in enumerate(self._ids) if v not in gone]
+            self._ids = tuple(self._ids[i] for i in keep)
+            self._len, self._wid = self._len[keep], self._wid[keep]
+        self._add_traffic([v for v in api.simulation.getDepartedIDList()
+                           if v not in self._placed])
 
     def _route_frame(self, api: Any) -> None:
         """Offsets of the ego's route: the distance from the route's start to the start of
@@ -274,8 +321,40 @@ class SumoWorld:
                     if via:
                         length += api.lane.getLength(via)
             at += length
+        self._feeders(api, route, offsets, centres)
         self._offsets = offsets
         self._lane_centres = centres
+
+    @staticmethod
+    def _feeders(api: Any, route: list[str], offsets: dict[str, float],
+                 centres: dict[str, tuple[float, ...]]) -> None:
+        """Edges off the route that lead into it (an on-ramp): a position on one is the
+        distance to where it joins, counted back from there; its lanes line up with the
+        route lanes they join, so a merging vehicle is in the lane it will drive in."""
+        on_route = set(route)
+        for edge in api.edge.getIDList():
+            if edge.startswith(":") or edge in on_route:
+                continue
+            n = api.edge.getLaneNumber(edge)
+            for i in range(n):
+                for lk in api.lane.getLinks(f"{edge}_{i}"):
+                    to_edge, to_lane = lk[0].rsplit("_", 1)
+                    if to_edge not in on_route or to_edge not in offsets:
+                        continue
+                    via = lk[4]
+                    via_len = api.lane.getLength(via) if via else 0.0
+                    join = offsets[to_edge] - via_len
+                    offsets.setdefault(edge, join - api.lane.getLength(f"{edge}_{i}"))
+                    widths = [api.lane.getWidth(f"{edge}_{m}") for m in range(n)]
+                    own = [sum(widths[:m]) + 0.5 * widths[m] for m in range(n)]
+                    target = centres[to_edge][int(to_lane)]
+                    centres.setdefault(edge, tuple(target + c - own[i] for c in own))
+                    if via:
+                        internal = via.rsplit("_", 1)[0]
+                        offsets.setdefault(internal, join)
+                        count = api.edge.getLaneNumber(internal)
+                        centres.setdefault(internal, (target,) * count)
+                    break
 
     def _start_traci(self, args: list[str]) -> Any:
         """Start the ``sumo`` (``sumo-gui``) binary on a free port and connect to it."""
@@ -335,14 +414,19 @@ class SumoWorld:
     def scene(self) -> Scene:
         """Read every vehicle in one pass (subscriptions) into a :class:`Scene`."""
         res = self.api.vehicle.getAllSubscriptionResults()
-        if len(res) != len(self._ids) + 1:
-            gone = sorted({EGO, *self._ids} - set(res))
-            raise SumoError(f"{self.sc.name}: vehicle(s) {', '.join(gone)} left the network at "
-                            f"t = {self.t:.2f} s (the road ended: shorten the scenario's "
-                            "duration or start the vehicles further back)")
+        ids, lengths, widths = self._ids, self._len, self._wid
+        if len(res) != len(ids) + 1:
+            gone = sorted({EGO, *self._placed} - set(res))
+            if gone:
+                raise SumoError(f"{self.sc.name}: vehicle(s) {', '.join(gone)} left the "
+                                f"network at t = {self.t:.2f} s (the road ended: shorten the "
+                                "scenario's duration or start the vehicles further back)")
+            keep = [i for i, vid in enumerate(ids) if vid in res]  # traffic not yet read
+            ids = tuple(ids[i] for i in keep)
+            lengths, widths = lengths[keep], widths[keep]
         pos, spd, acc, lane, lat, pos_lat, road = _VARS
         offsets, centres = self._offsets, self._lane_centres
-        n = len(self._ids)
+        n = len(ids)
         s, v, a, y, vy, ln = (np.empty(n) for _ in range(6))
 
         def frame(vid: str, r: dict) -> tuple[float, float]:
@@ -353,7 +437,7 @@ class SumoWorld:
                                 f"({', '.join(e for e in offsets if not e.startswith(':'))})")
             return offsets[edge] + r[pos], centres[edge][int(r[lane])] + r[pos_lat]
 
-        for i, vid in enumerate(self._ids):
+        for i, vid in enumerate(ids):
             r = res[vid]
             s[i], y[i] = frame(vid, r)
             v[i], a[i], ln[i], vy[i] = r[spd], r[acc], r[lane], r[lat]
@@ -363,8 +447,8 @@ class SumoWorld:
         return Scene(t=self.t, ego_s=ego_s, ego_v=ego[spd], ego_a=ego[acc],
                      ego_y=ego_y, ego_lane=int(ego[lane]), ego_length=self._ego_len,
                      ego_lane_y=ego_lanes[int(ego[lane])], lane_width=self.sc.lane_width,
-                     ids=self._ids, s=s, v=v, a=a, y=y, vy=vy, lane=ln.astype(int),
-                     length=self._len, width=self._wid, lane_ys=ego_lanes,
+                     ids=ids, s=s, v=v, a=a, y=y, vy=vy, lane=ln.astype(int),
+                     length=lengths, width=widths, lane_ys=ego_lanes,
                      scripts=tuple((r.vid, r.state) for r in self._runners))
 
     def _script(self) -> None:
@@ -384,6 +468,8 @@ class SumoWorld:
         self._script()
         api.simulationStep()
         self.k += 1
+        if self.sc.traffic.active:
+            self._sync_traffic()
         for c in api.simulation.getCollisions():
             if EGO in (c.collider, c.victim):
                 self.collisions.append((c.collider, c.victim, c.type))

@@ -1,0 +1,17 @@
+# Scenarios on other networks (README, "Scenarios"): the paper's two on the curved road, the
+# on-ramp merge, and the three-lane motorway with SUMO's own traffic; every method, the paper experiment's
+# population and settings, 50 drivers each. `make networks` -> results/networks/.
+name: networks
+description: the paper's scenarios on a curved road, a merge, a motorway with SUMO traffic
+seed: 2029
+seeds: 50
+scenarios:
+  - ../sumo_scenarios/curved/hard_brake.yaml
+  - ../sumo_scenarios/curved/cut_in.yaml
+  - ../sumo_scenarios/merge/scenario.yaml
+  - ../sumo_scenarios/motorway/scenario.yaml
+methods: [none, mdp, pomdp, pomdp_delay, mdp_true, ttc, rule, ttc_reissue, rule_reissue]
+set:
+  estimator.initial_belief: {blind: 0.99, safe: 0.01}
+method_set:
+  pomdp_delay: {planner.takeover_cost: -1.0e+4, planner.discount: 1.0, planner.horizon: 16}
