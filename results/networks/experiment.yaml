@@ -1,0 +1,81 @@
+name: networks
+seed: 2029
+seed_list:
+- 0
+- 1
+- 2
+- 3
+- 4
+- 5
+- 6
+- 7
+- 8
+- 9
+- 10
+- 11
+- 12
+- 13
+- 14
+- 15
+- 16
+- 17
+- 18
+- 19
+- 20
+- 21
+- 22
+- 23
+- 24
+- 25
+- 26
+- 27
+- 28
+- 29
+- 30
+- 31
+- 32
+- 33
+- 34
+- 35
+- 36
+- 37
+- 38
+- 39
+- 40
+- 41
+- 42
+- 43
+- 44
+- 45
+- 46
+- 47
+- 48
+- 49
+scenarios:
+- ../../sumo_scenarios/curved/hard_brake.yaml
+- ../../sumo_scenarios/curved/cut_in.yaml
+- ../../sumo_scenarios/merge/scenario.yaml
+- ../../sumo_scenarios/motorway/scenario.yaml
+gaps: null
+methods:
+- none
+- mdp
+- pomdp
+- pomdp_delay
+- mdp_true
+- ttc
+- rule
+- ttc_reissue
+- rule_reissue
+config: null
+set:
+  estimator.initial_belief:
+    blind: 0.99
+    safe: 0.01
+grid: {}
+grid_drivers: same
+method_set:
+  pomdp_delay:
+    planner.takeover_cost: -10000.0
+    planner.discount: 1.0
+    planner.horizon: 16
