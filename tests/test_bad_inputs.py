@@ -242,6 +242,16 @@ CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
     ("traffic: a flow on a lane the road lacks",
      [*NONE, "--set", "scenario.traffic={flows: [{id: f, depart_lane: '7'}]}"], 2,
      ("traffic.flows.0.depart_lane", "lane 7 does not exist")),
+    # --- routes and departures on other edges
+    ("the ego's route with a missing edge", [*NONE, "--set", "scenario.route=road nowhere"], 2,
+     ("scenario.route", "has edge 'nowhere'")),
+    ("a background departure on a missing edge",
+     [*NONE, "--set", "scenario.background=[{id: b, vtype: car, depart: {edge: x, route: x}}]"],
+     2, ("background.0.depart.edge", "does not exist")),
+    ("a scripted departure beyond its edge",
+     [*NONE, "--set", "scenario.scripted=[{id: s, vtype: car, depart: {edge: road, "
+                      "pos: 5000, route: road}}]"], 2,
+     ("scripted.0.depart.pos", "must put the vehicle on edge 'road'")),
     # --- plug-in methods
     ("plug-in: no module", [*RUN, "--method", "no_such_pkg.mod:X"], 2,
      ("--method", "cannot import module 'no_such_pkg.mod'",)),

@@ -253,3 +253,40 @@ def test_bad_departures_are_one_error_naming_the_key(depart: dict, key: str,
     with pytest.raises(ConfigError) as exc:
         load_scenario(MERGE, over)
     assert exc.value.path == f"scripted.0.{key}" and words in exc.value.reason, str(exc.value)
+
+
+def test_the_scenario_may_name_the_egos_route_and_background_departures(tmp_path: Path
+                                                                       ) -> None:
+    """``route:`` in the scenario file instead of the route files' ``road`` (here the route
+    file defines no route at all), and a SUMO-driven background car departing on the ramp:
+    the merge's episodes are unchanged by the first, the second drives its own route."""
+    base = load_scenario(MERGE)
+    empty = tmp_path / "none.rou.xml"
+    empty.write_text("<routes/>")
+    cfg = tmp_path / "merge.sumocfg"
+    net = ROOT / "sumo_scenarios" / "merge" / "road.net.xml"
+    cfg.write_text(f'<configuration><input><net-file value="{net}"/>'
+                   f'<route-files value="{empty}"/></input></configuration>')
+    with pytest.raises(ConfigError, match="no route 'road'"):
+        load_scenario(MERGE, {"sumocfg": str(cfg)})
+    own = load_scenario(MERGE, {"sumocfg": str(cfg), "route": "main_in main_out"})
+    for method in ("none", "ttc", "pomdp"):
+        _compare(base, own, method, 40.0, seed=2, tol=0.0)
+    with pytest.raises(ConfigError) as exc:
+        load_scenario(MERGE, {"route": "main_in ramp"})
+    assert exc.value.path == "route" and "does not lead to 'ramp'" in exc.value.reason
+    bg = load_scenario(MERGE, {"background": [
+        {"id": "ramp_car", "speed": 10.0, "vtype": "car",
+         "depart": {"edge": "ramp", "lane": 0, "pos": 120.0, "route": "ramp main_out"}}]})
+    with SumoWorld(bg, 0) as world:
+        scene = world.reset()
+        on = set()
+        for _ in range(bg.n_steps):
+            scene = world.advance(scene.ego_v)
+            on.add(world.api.vehicle.getRoadID("ramp_car"))
+    assert "ramp" in on and "ramp_car" in scene.ids
+    with pytest.raises(ConfigError) as exc:
+        load_scenario(MERGE, {"background": [
+            {"id": "ramp_car", "vtype": "car", "depart": {"edge": "ramp", "lane": 2,
+                                                          "pos": 120.0, "route": "ramp"}}]})
+    assert exc.value.path == "background.0.depart.lane"

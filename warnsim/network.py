@@ -85,27 +85,30 @@ def _input_values(cfg: Path, key: str, source: str) -> list[Path]:
     return files
 
 
-def read_road(sumocfg: str | os.PathLike, source: str) -> Road:
-    """The :class:`Road` of a SUMO configuration; any missing or malformed file is a
-    :class:`ConfigError` naming ``source`` (the scenario file) and ``sumocfg``."""
+def read_road(sumocfg: str | os.PathLike, source: str, route: str | None = None) -> Road:
+    """The :class:`Road` of a SUMO configuration, along ``route`` (edge ids separated by
+    spaces: the scenario's own) or else the route ``road`` of its route files; any missing or
+    malformed file is a :class:`ConfigError` naming ``source`` (the scenario file) and
+    ``sumocfg`` (or ``route``)."""
     cfg = Path(sumocfg)
     if not cfg.is_file():
         raise ConfigError(source, "sumocfg", f"SUMO configuration {cfg} not found")
     try:
-        return _read_road(str(cfg.resolve()), cfg.stat().st_mtime_ns)
+        return _read_road(str(cfg.resolve()), cfg.stat().st_mtime_ns, route)
     except ConfigError as exc:
         raise ConfigError(source, exc.path, exc.reason) from None
 
 
 @functools.lru_cache(maxsize=64)
-def _read_road(cfg_path: str, _mtime_ns: int) -> Road:
+def _read_road(cfg_path: str, _mtime_ns: int, route: str | None = None) -> Road:
     import sumolib
 
     cfg = Path(cfg_path)
     net_file = _input_values(cfg, "net-file", cfg_path)[0]
     route_files = _input_values(cfg, "route-files", cfg_path)
-    edges = None
-    for rf in route_files:
+    edges = route.split() if route is not None else None
+    key = "route" if route is not None else "sumocfg"
+    for rf in route_files if route is None else []:
         try:
             root = ElementTree.parse(rf).getroot()
         except ElementTree.ParseError as exc:
@@ -115,17 +118,18 @@ def _read_road(cfg_path: str, _mtime_ns: int) -> Road:
             if route.get("id") == ROUTE_ID:
                 edges = (route.get("edges") or "").split()
     if not edges:
-        raise ConfigError(cfg_path, "sumocfg", f"no route {ROUTE_ID!r} with edges in "
+        raise ConfigError(cfg_path, key, f"no route {ROUTE_ID!r} with edges in "
                           f"{', '.join(map(str, route_files))}")
     try:
         net = sumolib.net.readNet(str(net_file), withInternal=True)
     except Exception as exc:  # sumolib raises whatever its SAX parser meets
         raise ConfigError(cfg_path, "sumocfg", f"network {net_file} could not be read: "
                           f"{type(exc).__name__}: {exc}") from None
+    label = repr(ROUTE_ID) if route is None else repr(route)
     for i, e in enumerate(edges):
         if not net.hasEdge(e):
-            raise ConfigError(cfg_path, "sumocfg", f"route {ROUTE_ID!r} has edge {e!r} "
-                              f"(edge {i} of the route), which {net_file} does not have")
+            raise ConfigError(cfg_path, key, f"route {label} has edge {e!r} (edge {i} of the "
+                              f"route), which {net_file} does not have")
     route_length = 0.0
     for k, e in enumerate(edges):
         edge = net.getEdge(e)
@@ -134,8 +138,8 @@ def _read_road(cfg_path: str, _mtime_ns: int) -> Road:
             nxt = net.getEdge(edges[k + 1])
             conns = edge.getConnections(nxt)
             if not conns:
-                raise ConfigError(cfg_path, "sumocfg", f"route {ROUTE_ID!r}: edge {e!r} does "
-                                  f"not lead to {edges[k + 1]!r} in {net_file}")
+                raise ConfigError(cfg_path, key, f"route {label}: edge {e!r} does not lead "
+                                  f"to {edges[k + 1]!r} in {net_file}")
             via = conns[0].getViaLaneID()
             if via:
                 route_length += net.getLane(via).getLength()

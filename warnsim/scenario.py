@@ -312,6 +312,9 @@ class ScriptedVehicles:
 
 @dataclass(frozen=True)
 class BackgroundSpec:
+    """A background vehicle, driven by SUMO: on the ego's route at ``lane`` and ``offset``, or
+    with ``depart`` on an edge of its own route."""
+
     id: str = _f("bg", "vehicle id (unique)")
     lane: int = _f(0, "lane", lo=0)
     offset: float = _f(-20.0, "front bumper x relative to the ego's at t = 0, m")
@@ -319,6 +322,8 @@ class BackgroundSpec:
     desired_speed: float | None = _f(None, "IDM v0, m/s; null means its initial speed", lo=0.0,
                                      lo_open=True, hi=MAX_SPEED)
     vtype: str = _f("car", "vehicle type id")
+    depart: DepartSpec | None = _f(None, "departure on an edge of its own route; null: on "
+                                   "the ego's route at lane and offset")
 
 
 @dataclass(frozen=True)
@@ -446,6 +451,8 @@ class Scenario:
 
     name: str = _f("scenario", "name used in result files")
     sumocfg: str = _f("scenario.sumocfg", "SUMO configuration, relative to this YAML file")
+    route: str | None = _f(None, "the ego's route: edge ids separated by spaces; null: the "
+                           "route 'road' of the SUMO configuration's route files")
     step_length: float = _f(0.1, "simulation step, s (paper)", lo=0.0, lo_open=True)
     duration: float = _f(8.0, "episode length, s (paper)", lo=0.0, lo_open=True)
     lane_width: float = _f(3.2, "lane width of the network, m (SUMO default)", lo=0.0,
@@ -547,7 +554,8 @@ class Scenario:
         sc = dataclasses.replace(self, dangerous=dataclasses.replace(self.dangerous,
                                                                      d_gap=float(d_gap)))
         if sc.base_dir:
-            check_geometry(sc, read_road(sc.sumocfg_path, source), source, gap_source=source)
+            check_geometry(sc, read_road(sc.sumocfg_path, source, sc.route), source,
+                           gap_source=source)
         return sc
 
     def to_yaml(self) -> Any:
@@ -597,9 +605,10 @@ def placements(sc: Scenario) -> list[Placement]:
         out.append(Placement(v.id, v.vtype, sc.vehicle_types[v.vtype], v.lane,
                              sc.ego.position + v.offset, v.speed, MAX_SPEED, f"scripted.{i}"))
     for i, b in enumerate(sc.background.vehicles):
-        out.append(Placement(b.id, b.vtype, sc.vehicle_types[b.vtype], b.lane,
-                             sc.ego.position + b.offset, b.speed, b.desired_speed or b.speed,
-                             f"background.{i}"))
+        lane, front = (b.depart.lane, b.depart.pos) if b.depart else (
+            b.lane, sc.ego.position + b.offset)
+        out.append(Placement(b.id, b.vtype, sc.vehicle_types[b.vtype], lane, front, b.speed,
+                             b.desired_speed or b.speed, f"background.{i}", b.depart))
     return out
 
 
@@ -855,7 +864,7 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None,
                                  source=str(p))
         sc = _build_dataclass(Scenario, merged, Where(str(p), ""))
         sc = dataclasses.replace(sc, base_dir=str(p.parent), protocol=protocol)
-        check_geometry(sc, read_road(sc.sumocfg_path, str(p)), str(p))
+        check_geometry(sc, read_road(sc.sumocfg_path, str(p), sc.route), str(p))
     except ConfigError as exc:
         named = override_error(exc, all_over, all_origins, default_prefix="scenario.")
         if named is exc and exc.source == "scenario":  # from a __post_init__

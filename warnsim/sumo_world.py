@@ -175,10 +175,14 @@ class SumoWorld:
         """The per-episode route file (the scenario's geometry was checked when it loaded)."""
         init = placements(self.sc) if init is None else init
         lines = ['<?xml version="1.0" encoding="UTF-8"?>\n<routes>\n']
+        ego_route = "road"
+        if self.sc.route is not None:  # the scenario's own route for the ego's
+            ego_route = "__ego_route"
+            lines.append(f'    <route id="{ego_route}" edges={quoteattr(self.sc.route)}/>\n')
         for p in init:
             lines.append(_vtype_xml(f"__{p.vid}", p.vtype, p.max_speed))
         for p in init:
-            route = "road"
+            route = ego_route
             if p.depart is not None:  # its own route, from an edge of its own
                 route = f"__route_{p.vid}"
                 lines.append(f'    <route id={quoteattr(route)} '
@@ -189,7 +193,7 @@ class SumoWorld:
             vt = _vtype_xml(f"__flow_{f.id}", t, f.desired_speed or MAX_SPEED)
             lines.append(vt.replace('speedFactor="1"', f"speedFactor={quoteattr(f.speed_factor)}"))
             end = self.sc.duration if f.end is None else f.end
-            lines.append(f'    <flow id={quoteattr(f.id)} type="__flow_{f.id}" route="road" '
+            lines.append(f'    <flow id={quoteattr(f.id)} type="__flow_{f.id}" route="{ego_route}" '
                          f'begin="{f.begin!r}" end="{end!r}" vehsPerHour="{f.vehs_per_hour!r}" '
                          f'departLane={quoteattr(f.depart_lane)} '
                          f'departSpeed={quoteattr(f.depart_speed)} '
@@ -201,7 +205,7 @@ class SumoWorld:
 
     def args(self, vehicles: Path) -> list[str]:
         # the sumocfg's own route files define the route; read (and checked) with the scenario
-        road = read_road(self.sc.sumocfg_path, str(self.sc.sumocfg_path))
+        road = read_road(self.sc.sumocfg_path, str(self.sc.sumocfg_path), self.sc.route)
         routes = ",".join([*road.route_files, *self.sc.traffic_files, str(vehicles)])
         args = ["sumo", "-c", str(self.sc.sumocfg_path), "--route-files", routes,
                 "--step-length", repr(self.dt), "--step-method.ballistic", "true",

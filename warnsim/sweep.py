@@ -292,7 +292,7 @@ def fingerprint(exp: Experiment, out: Path) -> dict[str, str]:
     out_fp = {"experiment": sha(dump_yaml(exp.to_yaml(relative_to=out)).encode())}
     for path in exp.scenarios:
         sc = load_scenario(path)
-        files = [sc.sumocfg_path, *map(Path, read_road(sc.sumocfg_path, path).files),
+        files = [sc.sumocfg_path, *map(Path, read_road(sc.sumocfg_path, path, sc.route).files),
                  *map(Path, sc.traffic_files)]
         out_fp[f"scenario {sc.name} ({path}, with its SUMO files)"] = sha(
             dump_yaml(sc).encode(), *(f.read_bytes() for f in files))
