@@ -114,9 +114,9 @@ def _read_road(cfg_path: str, _mtime_ns: int, route: str | None = None) -> Road:
         except ElementTree.ParseError as exc:
             raise ConfigError(cfg_path, "sumocfg", f"route file {rf} is not valid XML: {exc}"
                               ) from None
-        for route in root.iter("route"):
-            if route.get("id") == ROUTE_ID:
-                edges = (route.get("edges") or "").split()
+        for element in root.iter("route"):
+            if element.get("id") == ROUTE_ID:
+                edges = (element.get("edges") or "").split()
     if not edges:
         raise ConfigError(cfg_path, key, f"no route {ROUTE_ID!r} with edges in "
                           f"{', '.join(map(str, route_files))}")
