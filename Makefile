@@ -19,25 +19,14 @@ run: setup
 	$(BIN)/warnsim sweep runners/paper.yaml --out results/paper --resume
 	$(BIN)/warnsim report results/paper
 
-# The protocol library (runners/protocols.yaml: 18 000 episodes) into results/protocols/.
-protocols: setup
-	$(BIN)/warnsim sweep runners/protocols.yaml --out results/protocols --resume
-	$(BIN)/warnsim report results/protocols
-
-# The paper's experiment with the causal predictor (runners/paper_causal.yaml).
-paper-causal: setup
-	$(BIN)/warnsim sweep runners/paper_causal.yaml --out results/paper_causal --resume
-	$(BIN)/warnsim report results/paper_causal
-
-# Model mismatch (runners/robustness.yaml: 28 800 episodes) into results/robustness/.
-robustness: setup
-	$(BIN)/warnsim sweep runners/robustness.yaml --out results/robustness --resume
-	$(BIN)/warnsim report results/robustness
-
-# Other networks (runners/networks.yaml: the curved road, the motorway with SUMO traffic).
-networks: setup
-	$(BIN)/warnsim sweep runners/networks.yaml --out results/networks --resume
-	$(BIN)/warnsim report results/networks
+# The further committed runs, each `make NAME` = runners/NAME.yaml swept into results/NAME/
+# and reported (a dash in the target is an underscore in the file names): protocols (the test
+# protocols, 27 000 episodes), paper-causal (the paper's experiment with the causal
+# predictor), robustness (model mismatch, 28 800), networks (the curved road, the merge, the
+# motorway with SUMO's traffic, 1 800).
+protocols paper-causal robustness networks: setup
+	$(BIN)/warnsim sweep runners/$(subst -,_,$@).yaml --out results/$(subst -,_,$@) --resume
+	$(BIN)/warnsim report results/$(subst -,_,$@)
 
 lint: setup
 	$(BIN)/ruff check .

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-Z95 = 1.959963984540054
+from warnsim.report import Z95
 
 
 def wilson(k: float, n: int) -> tuple[float, float]:
