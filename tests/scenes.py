@@ -1,8 +1,11 @@
-"""Random synthetic scenes (no SUMO) for the searcher's tests and benchmarks."""
+"""Random synthetic scenes (no SUMO) for the searcher's tests and benchmarks, and a scratch
+copy of a scenario's SUMO files for tests that write variants of it."""
 
 from __future__ import annotations
 
 import dataclasses
+import tempfile
+from pathlib import Path
 
 import numpy as np
 
@@ -10,6 +13,15 @@ from warnsim.scenario import DangerousSpec, Manoeuvre, Scenario, Script
 from warnsim.scene import Scene
 
 LANE_YS = (-4.8, -1.6)
+
+
+def scenario_copy(scenario_dir: Path, prefix: str) -> Path:
+    """A fresh temporary directory holding a copy of ``scenario_dir``'s files, where a test
+    writes variants of the scenario next to its SUMO files."""
+    work = Path(tempfile.mkdtemp(prefix=prefix))
+    for f in scenario_dir.iterdir():
+        (work / f.name).write_bytes(f.read_bytes())
+    return work
 
 
 def random_scene(rng: np.random.Generator, gap_max: float = 30.0

@@ -4,13 +4,13 @@ tracks, and that it cannot read the script."""
 from __future__ import annotations
 
 import dataclasses
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 import yaml
+from scenes import scenario_copy
 
 from warnsim.config import load_config
 from warnsim.episode import run_episode
@@ -23,9 +23,7 @@ from warnsim.sumo_world import SumoWorld
 
 ROOT = Path(__file__).resolve().parents[1]
 HARD_BRAKE = ROOT / "sumo_scenarios" / "hard_brake" / "scenario.yaml"
-WORK = Path(tempfile.mkdtemp(prefix="warnsim-causal-"))
-for _f in HARD_BRAKE.parent.iterdir():
-    (WORK / _f.name).write_bytes(_f.read_bytes())
+WORK = scenario_copy(HARD_BRAKE.parent, "warnsim-causal-")
 DT = 0.1
 CFG = load_config(overrides={"planner.predictor": "causal"})
 

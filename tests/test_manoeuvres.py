@@ -4,13 +4,13 @@ constant speed), and the oracle predicts exactly what SUMO executes."""
 from __future__ import annotations
 
 import math
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 import yaml
+from scenes import scenario_copy
 
 from warnsim.planner.prediction import make_predictor
 from warnsim.scenario import Scenario, load_scenario
@@ -19,9 +19,7 @@ from warnsim.sumo_world import SumoWorld
 
 ROOT = Path(__file__).resolve().parents[1]
 HARD_BRAKE = ROOT / "sumo_scenarios" / "hard_brake" / "scenario.yaml"
-WORK = Path(tempfile.mkdtemp(prefix="warnsim-manoeuvres-"))
-for _f in HARD_BRAKE.parent.iterdir():
-    (WORK / _f.name).write_bytes(_f.read_bytes())
+WORK = scenario_copy(HARD_BRAKE.parent, "warnsim-manoeuvres-")
 DT = 0.1
 BG_FAR = [{"id": "far", "lane": 1, "offset": 150.0, "speed": 11.0, "vtype": "car"}]
 

@@ -682,10 +682,6 @@ class Truth:
     def to_yaml(self) -> Any:
         return {k: _thaw(v) for k, v in self.doc}
 
-    @property
-    def plain(self) -> dict[str, Any]:
-        return self.to_yaml()
-
 
 def _freeze(v: Any) -> Any:
     if isinstance(v, Mapping):
@@ -795,17 +791,10 @@ class Config:
                               "takeover")
 
     def _build_truth(self) -> Config:
-        truth = self.truth.plain
-        doc = {k: v for k, v in to_plain(self).items() if k != "truth"}
-        name = (truth.get("driver") or {}).get("preset")
-        if name is not None:
-            name = _check_preset(name, Where("config", "truth.driver.preset"))
-            doc.update(preset_doc(name))
-        doc = deep_merge(doc, truth)
-        try:
-            return _build_dataclass(Config, doc, Where("config", ""))
-        except ConfigError as exc:
-            raise ConfigError("config", f"truth.{exc.path}", exc.reason) from None
+        driver, idm, transition = _truth_sections(self.driver, self.idm, self.transition,
+                                                  self.truth)
+        return dataclasses.replace(self, driver=driver, idm=idm, transition=transition,
+                                   truth=Truth())
 
     @property
     def truth_config(self) -> Config:
@@ -819,6 +808,23 @@ class Config:
         ``driver.non_responder_share`` of every text, voice and alarm outcome sent back to
         the row's ``none`` outcome (a per-warning mixture of the population)."""
         return self.transition.with_non_responders(self.driver.non_responder_share)
+
+
+@functools.lru_cache(maxsize=64)
+def _truth_sections(driver: DriverParams, idm: IdmParams, transition: TransitionTable,
+                    truth: Truth) -> tuple[DriverParams, IdmParams, TransitionTable]:
+    """The simulated drivers' ``driver``, ``idm`` and ``transition``: the models' sections,
+    replaced by ``truth.driver.preset``'s if it names one, with ``truth``'s values laid over
+    them (cached: a run resolves its configuration once per episode)."""
+    doc = {"driver": to_plain(driver), "idm": to_plain(idm), "transition": to_plain(transition)}
+    over = truth.to_yaml()
+    name = (over.get("driver") or {}).get("preset")
+    if name is not None:
+        doc.update(preset_doc(_check_preset(name, Where("config", "truth.driver.preset"))))
+    doc = deep_merge(doc, over)
+    return (_build_dataclass(DriverParams, doc["driver"], Where("config", "truth.driver")),
+            _build_dataclass(IdmParams, doc["idm"], Where("config", "truth.idm")),
+            TransitionTable.from_yaml(doc["transition"], Where("config", "truth.transition")))
 
 
 # --------------------------------------------------------------------------- strict loader

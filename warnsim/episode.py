@@ -185,20 +185,20 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             if world.ego_collided:
                 collision_time = round((k + 1) * dt, 9)
                 break
-        if not math.isnan(collision_time):  # standing still to the end of the episode
+        collided = not math.isnan(collision_time)
+        if collided:  # standing still to the end of the episode
             reward += (scenario.n_steps - k - 1) * float(trajectory_reward(0.0, 0.0, rp))
         _, gap, v_lead = scene.leader()  # the final state counts for the gap measures
         gaps.append(gap)
         speeds.append(scene.ego_v)
         lead_speeds.append(v_lead)
-    collided = not math.isnan(collision_time)
     collision_cost = -cfg.planner.collision_penalty if collided else 0.0
     measures = episode_measures(np.array(gaps), np.array(speeds), np.array(lead_speeds),
                                 np.array(accels), dt)
 
     summary = {
         "scenario": scenario.name, "method": method.name, "d_gap": scenario.dangerous.d_gap,
-        "seed": seed, "collided": int(not math.isnan(collision_time)),
+        "seed": seed, "collided": int(collided),
         "collision_time": collision_time, "reward_traj": reward, "warning_cost": warning_cost,
         "n_text": counts[WarningLevel.text], "n_voice": counts[WarningLevel.voice],
         "n_alarm": counts[WarningLevel.alarm], "n_takeover": counts[WarningLevel.takeover],

@@ -10,9 +10,11 @@ results are cached per file and modification time, so a sweep reads each network
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree
@@ -44,18 +46,23 @@ class Road:
                 return n, length
         return None
 
-    def path_length(self, edges: tuple[str, ...]) -> float | str:
-        """The length of a route over ``edges`` (m), or what is wrong with it (a text)."""
+    def path_length(self, edges: Sequence[str], label: str) -> float | str:
+        """The length of a route over ``edges`` (m, along the rightmost lanes and the
+        junction lanes between them), or the one-line reason, beginning with ``label``: the
+        first edge the network lacks, else the first that does not lead to the next."""
+        edge_info = {e: length for e, _, length in self.edge_info}
         via = {(a, b): v for a, b, v in self.links}
+        for k, e in enumerate(edges):
+            if e not in edge_info:
+                return (f"{label} has edge {e!r} (edge {k} of the route), which "
+                        f"{self.net_file} does not have")
         total = 0.0
         for k, e in enumerate(edges):
-            info = self.edge_of(e)
-            if info is None:
-                return f"edge {e!r} does not exist in {self.net_file}"
-            total += info[1]
+            total += edge_info[e]
             if k + 1 < len(edges):
                 if (e, edges[k + 1]) not in via:
-                    return f"edge {e!r} does not lead to {edges[k + 1]!r}"
+                    return (f"{label}: edge {e!r} does not lead to {edges[k + 1]!r} in "
+                            f"{self.net_file}")
                 total += via[(e, edges[k + 1])]
         return total
 
@@ -125,36 +132,22 @@ def _read_road(cfg_path: str, _mtime_ns: int, route: str | None = None) -> Road:
     except Exception as exc:  # sumolib raises whatever its SAX parser meets
         raise ConfigError(cfg_path, "sumocfg", f"network {net_file} could not be read: "
                           f"{type(exc).__name__}: {exc}") from None
-    label = repr(ROUTE_ID) if route is None else repr(route)
-    for i, e in enumerate(edges):
-        if not net.hasEdge(e):
-            raise ConfigError(cfg_path, key, f"route {label} has edge {e!r} (edge {i} of the "
-                              f"route), which {net_file} does not have")
-    route_length = 0.0
-    for k, e in enumerate(edges):
-        edge = net.getEdge(e)
-        route_length += edge.getLanes()[0].getLength()
-        if k + 1 < len(edges):
-            nxt = net.getEdge(edges[k + 1])
-            conns = edge.getConnections(nxt)
-            if not conns:
-                raise ConfigError(cfg_path, key, f"route {label}: edge {e!r} does not lead "
-                                  f"to {edges[k + 1]!r} in {net_file}")
-            via = conns[0].getViaLaneID()
-            if via:
-                route_length += net.getLane(via).getLength()
     info, links = [], []
     for e in net.getEdges(withInternal=False):
         info.append((e.getID(), e.getLaneNumber(), e.getLanes()[0].getLength()))
         for nxt, conns in e.getOutgoing().items():
             via = conns[0].getViaLaneID()
             links.append((e.getID(), nxt.getID(), net.getLane(via).getLength() if via else 0.0))
-    edge = net.getEdge(edges[0])
-    lanes = edge.getLanes()
-    return Road(edge=edges[0], length=min(lane.getLength() for lane in lanes),
-                lane_widths=tuple(lane.getWidth() for lane in lanes), net_file=str(net_file),
-                route_files=tuple(str(f) for f in route_files), route_length=route_length,
-                edges=tuple(edges), edge_info=tuple(info), links=tuple(links))
+    road = Road(edge=edges[0], length=0.0, lane_widths=(), net_file=str(net_file),
+                route_files=tuple(str(f) for f in route_files), edges=tuple(edges),
+                edge_info=tuple(info), links=tuple(links))
+    route_length = road.path_length(edges, f"route {ROUTE_ID if route is None else route!r}")
+    if isinstance(route_length, str):
+        raise ConfigError(cfg_path, key, route_length)
+    lanes = net.getEdge(edges[0]).getLanes()
+    return dataclasses.replace(road, length=min(lane.getLength() for lane in lanes),
+                               lane_widths=tuple(lane.getWidth() for lane in lanes),
+                               route_length=route_length)
 
 
 __all__ = ["ROUTE_ID", "Road", "read_road"]

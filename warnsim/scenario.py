@@ -291,6 +291,24 @@ class ScriptedSpec:
         return _build_scripted(cls, value, where)
 
 
+def _items(value: Any, where: Where, what: str, build: Any, id_label: str | None = None
+           ) -> tuple[Any, ...]:
+    """A YAML list (``null``: empty) whose items ``build(item, where)`` makes; with
+    ``id_label``, every item's ``id`` is unique and not ``ego`` or ``dangerous``."""
+    if value is None:
+        return ()
+    if not isinstance(value, list):
+        raise where.error(f"must be a list of {what}, got {_tname(value)}")
+    out = tuple(build(item, where.child(str(i))) for i, item in enumerate(value))
+    if id_label is not None:
+        ids = [v.id for v in out]
+        for i, vid in enumerate(ids):
+            if vid in ("ego", "dangerous") or vid in ids[:i]:
+                raise where.child(str(i)).child("id").error(
+                    f"{id_label} {vid!r} is used twice or reserved (ego, dangerous)")
+    return out
+
+
 @dataclass(frozen=True)
 class ScriptedVehicles:
     """The list of further scripted vehicles."""
@@ -299,12 +317,7 @@ class ScriptedVehicles:
 
     @classmethod
     def from_yaml(cls, value: Any, where: Where) -> ScriptedVehicles:
-        if value is None:
-            return cls()
-        if not isinstance(value, list):
-            raise where.error(f"must be a list of vehicles, got {_tname(value)}")
-        return cls(tuple(ScriptedSpec.from_yaml(item, where.child(str(i)))
-                         for i, item in enumerate(value)))
+        return cls(_items(value, where, "vehicles", ScriptedSpec.from_yaml))
 
     def to_yaml(self) -> Any:
         return [to_plain(v) for v in self.vehicles]
@@ -335,19 +348,8 @@ class Background:
 
     @classmethod
     def from_yaml(cls, value: Any, where: Where) -> Background:
-        if value is None:
-            return cls()
-        if not isinstance(value, list):
-            raise where.error(f"must be a list of vehicles, got {_tname(value)}")
-        out = []
-        for i, item in enumerate(value):
-            out.append(_build_dataclass(BackgroundSpec, item, where.child(str(i))))
-        ids = [v.id for v in out]
-        for i, vid in enumerate(ids):
-            if vid in ("ego", "dangerous") or vid in ids[:i]:
-                raise where.child(str(i)).child("id").error(
-                    f"id {vid!r} is used twice or reserved (ego, dangerous)")
-        return cls(tuple(out))
+        return cls(_items(value, where, "vehicles",
+                          lambda item, w: _build_dataclass(BackgroundSpec, item, w), "id"))
 
     def to_yaml(self) -> Any:
         return [dataclasses.asdict(v) for v in self.vehicles]
@@ -400,16 +402,8 @@ class Traffic:
         for key in value:
             if key not in cls.KEYS:
                 raise where.child(str(key)).error(f"unknown key; allowed: {', '.join(cls.KEYS)}")
-        flows_in = value.get("flows") or []
-        if not isinstance(flows_in, list):
-            raise where.child("flows").error(f"must be a list of flows, got {_tname(flows_in)}")
-        flows = tuple(_build_dataclass(FlowSpec, f, where.child("flows").child(str(i)))
-                      for i, f in enumerate(flows_in))
-        ids = [f.id for f in flows]
-        for i, fid in enumerate(ids):
-            if fid in ids[:i] or fid in ("ego", "dangerous"):
-                raise where.child("flows").child(str(i)).child("id").error(
-                    f"flow id {fid!r} is used twice or reserved (ego, dangerous)")
+        flows = _items(value.get("flows"), where.child("flows"), "flows",
+                       lambda item, w: _build_dataclass(FlowSpec, item, w), "flow id")
         files = value.get("route_files") or []
         if not isinstance(files, list) or not all(isinstance(f, str) and f for f in files):
             raise where.child("route_files").error("must be a list of route file paths")
@@ -636,7 +630,7 @@ def _check_depart(p: Placement, sc: Scenario, road: Road, fail: Any) -> None:
     if not edges or edges[0] != d.edge:  # type: ignore[union-attr]
         raise fail(None, f"{key}.route", f"must start with its departure edge {d.edge!r}, "  # type: ignore
                    f"got {d.route!r}")
-    total = road.path_length(edges)
+    total = road.path_length(edges, "its route")
     if isinstance(total, str):
         raise fail(None, f"{key}.route", total)
     if d.pos + p.speed * sc.duration > total:  # type: ignore[union-attr]

@@ -119,11 +119,12 @@ class SumoError(RuntimeError):
     """SUMO could not start or refused a scenario; the message says which file and why."""
 
 
-def _vtype_xml(vid: str, t: VehicleType, max_speed: float) -> str:
+def _vtype_xml(vid: str, t: VehicleType, max_speed: float, speed_factor: str = "1") -> str:
     return (f'    <vType id={quoteattr(vid)} length="{t.length!r}" width="{t.width!r}" '
             f'minGap="{t.min_gap!r}" accel="{t.accel!r}" decel="{t.decel!r}" '
             f'emergencyDecel="{t.emergency_decel!r}" tau="{t.tau!r}" carFollowModel="IDM" '
-            f'delta="{t.delta!r}" maxSpeed="{max_speed!r}" speedFactor="1" speedDev="0"/>\n')
+            f'delta="{t.delta!r}" maxSpeed="{max_speed!r}" '
+            f'speedFactor={quoteattr(speed_factor)} speedDev="0"/>\n')
 
 
 def _vehicle_xml(vid: str, vtype: str, lane: int, pos: float, speed: float,
@@ -131,6 +132,78 @@ def _vehicle_xml(vid: str, vtype: str, lane: int, pos: float, speed: float,
     return (f'    <vehicle id={quoteattr(vid)} type={quoteattr(vtype)} route={quoteattr(route)} '
             f'depart="0" departLane="{lane}" departPos="{pos!r}" departSpeed="{speed!r}" '
             f'insertionChecks="none"/>\n')
+
+
+_FRAMES: dict[tuple[str, int, tuple[str, ...]],
+              tuple[dict[str, float], dict[str, tuple[float, ...]]]] = {}
+"""Route frames by (network file, its modification time, the ego's route)."""
+
+
+def _route_frame(api: Any, route: list[str]
+                 ) -> tuple[dict[str, float], dict[str, tuple[float, ...]]]:
+    """Offsets of the ego's route: the distance from the route's start to the start of each
+    of its edges and of the junction lanes between them (and of the edges feeding it), and
+    each edge's lane centres from the route's right edge (lane widths)."""
+    offsets: dict[str, float] = {}
+    centres: dict[str, tuple[float, ...]] = {}
+    at = shift = 0.0
+    for k, edge in enumerate(route):
+        offsets[edge] = at
+        n = api.edge.getLaneNumber(edge)
+        widths = [api.lane.getWidth(f"{edge}_{i}") for i in range(n)]
+        centres[edge] = tuple(shift + sum(widths[:i]) + 0.5 * widths[i] for i in range(n))
+        length = api.lane.getLength(f"{edge}_0")
+        if k + 1 < len(route):
+            # (from lane, to lane, junction lane) of each connection to the next edge
+            links = [(i, int(lk[0].rsplit("_", 1)[1]), lk[4]) for i in range(n)
+                     for lk in api.lane.getLinks(f"{edge}_{i}")
+                     if lk[0].rsplit("_", 1)[0] == route[k + 1]]
+            for _, _, lane_id in links:
+                if lane_id:
+                    internal = lane_id.rsplit("_", 1)[0]
+                    offsets.setdefault(internal, at + length)
+                    centres.setdefault(internal, centres[edge])
+            if links:
+                i, j, via = links[0]  # lanes joined by the first connection line up
+                nxt = route[k + 1]
+                w_next = [api.lane.getWidth(f"{nxt}_{m}") for m in range(j + 1)]
+                shift = centres[edge][i] - (sum(w_next[:j]) + 0.5 * w_next[j])
+                if via:
+                    length += api.lane.getLength(via)
+        at += length
+    _feeders(api, route, offsets, centres)
+    return offsets, centres
+
+
+def _feeders(api: Any, route: list[str], offsets: dict[str, float],
+             centres: dict[str, tuple[float, ...]]) -> None:
+    """Edges off the route that lead into it (an on-ramp): a position on one is the
+    distance to where it joins, counted back from there; its lanes line up with the
+    route lanes they join, so a merging vehicle is in the lane it will drive in."""
+    on_route = set(route)
+    for edge in api.edge.getIDList():
+        if edge.startswith(":") or edge in on_route:
+            continue
+        n = api.edge.getLaneNumber(edge)
+        for i in range(n):
+            for lk in api.lane.getLinks(f"{edge}_{i}"):
+                to_edge, to_lane = lk[0].rsplit("_", 1)
+                if to_edge not in on_route or to_edge not in offsets:
+                    continue
+                via = lk[4]
+                via_len = api.lane.getLength(via) if via else 0.0
+                join = offsets[to_edge] - via_len
+                offsets.setdefault(edge, join - api.lane.getLength(f"{edge}_{i}"))
+                widths = [api.lane.getWidth(f"{edge}_{m}") for m in range(n)]
+                own = [sum(widths[:m]) + 0.5 * widths[m] for m in range(n)]
+                target = centres[to_edge][int(to_lane)]
+                centres.setdefault(edge, tuple(target + c - own[i] for c in own))
+                if via:
+                    internal = via.rsplit("_", 1)[0]
+                    offsets.setdefault(internal, join)
+                    count = api.edge.getLaneNumber(internal)
+                    centres.setdefault(internal, (target,) * count)
+                break
 
 
 class SumoWorld:
@@ -162,7 +235,6 @@ class SumoWorld:
         self.k = 0
         self.started = False
         self.collisions: list[tuple[str, str, str]] = []
-        self._lane_change_sent = False
 
     # ------------------------------------------------------------------ lifecycle
     def __enter__(self) -> SumoWorld:
@@ -189,9 +261,8 @@ class SumoWorld:
                              f'edges={quoteattr(" ".join(p.depart.edges))}/>\n')
             lines.append(_vehicle_xml(p.vid, f"__{p.vid}", p.lane, p.front, p.speed, route))
         for f in self.sc.traffic.flows:
-            t = self.sc.vehicle_types[f.vtype]
-            vt = _vtype_xml(f"__flow_{f.id}", t, f.desired_speed or MAX_SPEED)
-            lines.append(vt.replace('speedFactor="1"', f"speedFactor={quoteattr(f.speed_factor)}"))
+            lines.append(_vtype_xml(f"__flow_{f.id}", self.sc.vehicle_types[f.vtype],
+                                    f.desired_speed or MAX_SPEED, f.speed_factor))
             end = self.sc.duration if f.end is None else f.end
             lines.append(f'    <flow id={quoteattr(f.id)} type="__flow_{f.id}" route="{ego_route}" '
                          f'begin="{f.begin!r}" end="{end!r}" vehsPerHour="{f.vehs_per_hour!r}" '
@@ -253,9 +324,7 @@ class SumoWorld:
             if vid in speed_controlled:
                 api.vehicle.setSpeedMode(vid, 0)
             api.vehicle.setLaneChangeMode(vid, 0)
-        self._route_frame(api)
-        edge = api.vehicle.getRoadID(EGO)
-        self._lane_ys = self._lane_centres[edge]
+        self._offsets, self._lane_centres = self._route_frame(api)
         self._ids = tuple(p.vid for p in init if p.vid != EGO)
         self._placed = frozenset(self._ids)
         types = {p.vid: p.vtype for p in init}
@@ -293,72 +362,16 @@ class SumoWorld:
         self._add_traffic([v for v in api.simulation.getDepartedIDList()
                            if v not in self._placed])
 
-    def _route_frame(self, api: Any) -> None:
-        """Offsets of the ego's route: the distance from the route's start to the start of
-        each of its edges and of the junction lanes between them, and each edge's lane
-        centres from its right edge (lane widths)."""
-        offsets: dict[str, float] = {}
-        centres: dict[str, tuple[float, ...]] = {}
-        at = shift = 0.0
-        route = list(api.vehicle.getRoute(EGO))
-        for k, edge in enumerate(route):
-            offsets[edge] = at
-            n = api.edge.getLaneNumber(edge)
-            widths = [api.lane.getWidth(f"{edge}_{i}") for i in range(n)]
-            centres[edge] = tuple(shift + sum(widths[:i]) + 0.5 * widths[i] for i in range(n))
-            length = api.lane.getLength(f"{edge}_0")
-            if k + 1 < len(route):
-                # (from lane, to lane, junction lane) of each connection to the next edge
-                links = [(i, int(lk[0].rsplit("_", 1)[1]), lk[4]) for i in range(n)
-                         for lk in api.lane.getLinks(f"{edge}_{i}")
-                         if lk[0].rsplit("_", 1)[0] == route[k + 1]]
-                for _, _, lane_id in links:
-                    if lane_id:
-                        internal = lane_id.rsplit("_", 1)[0]
-                        offsets.setdefault(internal, at + length)
-                        centres.setdefault(internal, centres[edge])
-                if links:
-                    i, j, via = links[0]  # lanes joined by the first connection line up
-                    nxt = route[k + 1]
-                    w_next = [api.lane.getWidth(f"{nxt}_{m}") for m in range(j + 1)]
-                    shift = centres[edge][i] - (sum(w_next[:j]) + 0.5 * w_next[j])
-                    if via:
-                        length += api.lane.getLength(via)
-            at += length
-        self._feeders(api, route, offsets, centres)
-        self._offsets = offsets
-        self._lane_centres = centres
-
-    @staticmethod
-    def _feeders(api: Any, route: list[str], offsets: dict[str, float],
-                 centres: dict[str, tuple[float, ...]]) -> None:
-        """Edges off the route that lead into it (an on-ramp): a position on one is the
-        distance to where it joins, counted back from there; its lanes line up with the
-        route lanes they join, so a merging vehicle is in the lane it will drive in."""
-        on_route = set(route)
-        for edge in api.edge.getIDList():
-            if edge.startswith(":") or edge in on_route:
-                continue
-            n = api.edge.getLaneNumber(edge)
-            for i in range(n):
-                for lk in api.lane.getLinks(f"{edge}_{i}"):
-                    to_edge, to_lane = lk[0].rsplit("_", 1)
-                    if to_edge not in on_route or to_edge not in offsets:
-                        continue
-                    via = lk[4]
-                    via_len = api.lane.getLength(via) if via else 0.0
-                    join = offsets[to_edge] - via_len
-                    offsets.setdefault(edge, join - api.lane.getLength(f"{edge}_{i}"))
-                    widths = [api.lane.getWidth(f"{edge}_{m}") for m in range(n)]
-                    own = [sum(widths[:m]) + 0.5 * widths[m] for m in range(n)]
-                    target = centres[to_edge][int(to_lane)]
-                    centres.setdefault(edge, tuple(target + c - own[i] for c in own))
-                    if via:
-                        internal = via.rsplit("_", 1)[0]
-                        offsets.setdefault(internal, join)
-                        count = api.edge.getLaneNumber(internal)
-                        centres.setdefault(internal, (target,) * count)
-                    break
+    def _route_frame(self, api: Any) -> tuple[dict[str, float], dict[str, tuple[float, ...]]]:
+        """The route frame of the ego's route, read from SUMO once per network and route in a
+        process (cached: it depends on nothing else)."""
+        route = tuple(api.vehicle.getRoute(EGO))
+        net = read_road(self.sc.sumocfg_path, str(self.sc.sumocfg_path), self.sc.route).net_file
+        key = (net, os.stat(net).st_mtime_ns, route)
+        frame = _FRAMES.get(key)
+        if frame is None:
+            frame = _FRAMES[key] = _route_frame(api, list(route))
+        return frame
 
     def _start_traci(self, args: list[str]) -> Any:
         """Start the ``sumo`` (``sumo-gui``) binary on a free port and connect to it."""
