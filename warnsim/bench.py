@@ -43,7 +43,7 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     from warnsim.episode import run_episode
     from warnsim.methods import make_method
     from warnsim.scenario import load_scenario
-    from warnsim.sumo_world import SumoWorld
+    from warnsim.sumo_world import SumoWorld, release_shared
 
     sc = load_scenario(_scenario_path("hard_brake")).with_gap(13.5)
     out: dict[str, Any] = {"episodes": n}
@@ -85,6 +85,7 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
             traci_times.append(time.perf_counter() - t0)
     out["traci_full"] = _stats(traci_times)
     out["traci_vs_libsumo"] = out["traci_full"]["p50_ms"] / out["full"]["p50_ms"]
+    release_shared()  # the episodes' shared simulation: libsumo is started by hand below
     world = SumoWorld(sc, 0)
     args = world.args(world._write_vehicles())
     times, bare = [], []

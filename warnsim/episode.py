@@ -89,15 +89,17 @@ class EpisodeResult:
 def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed: int,
                 d_gap: float | None = None, record_steps: bool = True,
                 sumo_args: Sequence[str] = (), sumo_outputs: dict[str, str] | None = None,
-                backend: str = "libsumo", gui: bool = False, gui_delay_ms: float = 100.0
-                ) -> EpisodeResult:
+                backend: str = "libsumo", gui: bool = False, gui_delay_ms: float = 100.0,
+                reuse_sumo: bool = True) -> EpisodeResult:
     """Run one closed-loop episode in SUMO; deterministic given ``seed``, whatever the
     backend.
 
     ``sumo_args`` are appended to SUMO's command line (e.g. to attach an SSM device);
     ``sumo_outputs`` asks SUMO for its own outputs, ``{kind: file}`` with kinds ``fcd``,
     ``ssm``, ``collision`` (written when the episode ends); ``backend`` is ``libsumo`` or
-    ``traci`` (with ``gui``: watched in sumo-gui, ``gui_delay_ms`` a step)."""
+    ``traci`` (with ``gui``: watched in sumo-gui, ``gui_delay_ms`` a step); ``reuse_sumo``
+    False starts a SUMO for this episode alone even where the process's shared simulation
+    would serve (:class:`~warnsim.sumo_world.SumoWorld`; the bytes are the same)."""
     if d_gap is not None:
         scenario = scenario.with_gap(d_gap)
     cfg = resolve_config(cfg, scenario)
@@ -132,7 +134,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     a_before = 0.0  # the ego's applied acceleration of the step before (the jerk limit's)
     extra = [*sumo_args, *sumo_output_args(sumo_outputs or {})]
     with SumoWorld(scenario, seed, extra_args=extra, backend=backend, gui=gui,
-                   gui_delay_ms=gui_delay_ms) as world:
+                   gui_delay_ms=gui_delay_ms, reuse=reuse_sumo) as world:
         scene = world.reset()
         for k in range(scenario.n_steps):
             t = round(k * dt, 9)

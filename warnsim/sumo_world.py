@@ -43,6 +43,7 @@ issued (:data:`WARNING_COLOURS`).
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import io
 import os
@@ -68,6 +69,7 @@ _VARS = (libsumo.constants.VAR_LANEPOSITION, libsumo.constants.VAR_SPEED,
          libsumo.constants.VAR_ROAD_ID)
 
 _open_world: SumoWorld | None = None
+_EGO_ROUTE = "__ego_route"
 BACKENDS = ("libsumo", "traci")
 SUMO_OUTPUTS = ("fcd", "ssm", "collision")
 """SUMO's own outputs an episode can write (``--sumo-output``)."""
@@ -206,6 +208,100 @@ def _feeders(api: Any, route: list[str], offsets: dict[str, float],
                 break
 
 
+class _SharedSimulation:
+    """The libsumo simulation a process keeps running between its episodes.
+
+    Starting SUMO (reading the network and the options) costs more than an 8 s episode's
+    steps (``warnsim bench episode``: ``sumo_start``). An episode that needs nothing of a fresh
+    start -- the libsumo backend, no SUMO outputs or extra options, no SUMO-generated traffic
+    -- therefore runs in the simulation the previous episode left: SUMO is started once per
+    network, options and vehicle types (the key), with ``--insertion-checks none`` and a
+    route file of the vehicle types and routes only; each episode adds its vehicles with
+    ``vehicle.add`` (the route file's attributes, ``depart`` now) and removes them at its
+    end. SUMO's time runs on across episodes; nothing of SUMO's dynamics depends on it (its
+    clock is integer milliseconds), and the episode's own clock starts at 0 as before.
+    SUMO's random streams are the first episode's (``--seed``), which is why traffic
+    (SUMO's own draws) always gets a fresh start: without it, the scenario vehicles' types
+    have ``speedDev 0`` and nothing in SUMO draws. Tested: every method gives the same
+    bytes on the paper's scenarios as with a fresh SUMO per episode
+    (``tests/test_sumo_reuse.py``).
+    """
+
+    current: _SharedSimulation | None = None
+
+    def __init__(self, key: tuple[Any, ...], tmp: tempfile.TemporaryDirectory[str]) -> None:
+        self.key = key
+        self.tmp = tmp
+
+    @classmethod
+    def attach(cls, world: SumoWorld, init: list[Placement]) -> Any:
+        """The shared simulation for ``world``'s episode, with its vehicles added (inserted
+        by the next step); started first when there is none for this key."""
+        static = world._routes_xml(init, vehicles=False)
+        args = world.args(Path("__VEHICLES__"))
+        i = args.index("--seed")
+        road = read_road(world.sc.sumocfg_path, str(world.sc.sumocfg_path), world.sc.route)
+        files = (str(world.sc.sumocfg_path), road.net_file, *road.route_files)
+        key = (*args[:i], *args[i + 2:], static,
+               *(os.stat(f).st_mtime_ns for f in files))
+        shared = cls.current
+        if shared is not None and shared.key != key:
+            release_shared()
+            shared = None
+        if shared is None:
+            tmp = tempfile.TemporaryDirectory(prefix="warnsim-shared-")
+            types = Path(tmp.name) / "types.rou.xml"
+            types.write_text(static)
+            start = [a.replace("__VEHICLES__", str(types)) for a in args]
+            try:
+                libsumo.start([*start, "--insertion-checks", "none"])
+            except libsumo.TraCIException as exc:
+                tmp.cleanup()
+                raise SumoError(f"SUMO refused {world.sc.sumocfg_path}: {exc}") from None
+            shared = cls.current = cls(key, tmp)
+            _register_release()
+        for p in init:
+            try:
+                libsumo.vehicle.add(p.vid, world._route_of(p), f"__{p.vid}", depart="now",
+                                    departLane=str(p.lane), departPos=repr(p.front),
+                                    departSpeed=repr(p.speed))
+            except libsumo.TraCIException as exc:
+                release_shared()
+                raise SumoError(f"{world.sc.name}: SUMO refused vehicle {p.vid}: {exc}") from None
+        return libsumo
+
+    @classmethod
+    def detach(cls) -> None:
+        """An episode ended well: remove its vehicles (its last step inserted them all)."""
+        try:
+            for vid in libsumo.vehicle.getIDList():
+                libsumo.vehicle.remove(vid)
+        except libsumo.TraCIException:
+            release_shared()
+
+
+_release_registered = False
+
+
+def _register_release() -> None:
+    global _release_registered
+    if not _release_registered:
+        atexit.register(release_shared)
+        _release_registered = True
+
+
+def release_shared() -> None:
+    """Close the libsumo simulation kept between episodes, if there is one (before starting
+    libsumo by hand, e.g. in a benchmark)."""
+    shared = _SharedSimulation.current
+    if shared is None:
+        return
+    _SharedSimulation.current = None
+    with contextlib.suppress(libsumo.FatalTraCIError, libsumo.TraCIException):
+        libsumo.close()
+    shared.tmp.cleanup()
+
+
 class SumoWorld:
     """One SUMO simulation of one scenario episode. Use as a context manager.
 
@@ -216,7 +312,7 @@ class SumoWorld:
 
     def __init__(self, scenario: Scenario, seed: int, workdir: str | os.PathLike | None = None,
                  extra_args: Sequence[str] = (), backend: str = "libsumo", gui: bool = False,
-                 gui_delay_ms: float = 100.0) -> None:
+                 gui_delay_ms: float = 100.0, reuse: bool = True) -> None:
         if backend not in BACKENDS:
             raise ValueError(f"unknown backend {backend!r}; allowed: {', '.join(BACKENDS)}")
         if gui and backend != "traci":
@@ -230,48 +326,71 @@ class SumoWorld:
         self.extra_args = list(extra_args)
         self.seed = int(seed) % (2**31 - 1)
         self.dt = scenario.step_length
-        self._tmp = None if workdir else tempfile.TemporaryDirectory(prefix="warnsim-")
-        self.workdir = Path(workdir) if workdir else Path(self._tmp.name)  # type: ignore[union-attr]
+        self._workdir = Path(workdir) if workdir else None
+        self._tmp: tempfile.TemporaryDirectory[str] | None = None
         self.k = 0
         self.started = False
         self.collisions: list[tuple[str, str, str]] = []
+        self.reusing = (reuse and backend == "libsumo" and not gui and not self.extra_args
+                        and not scenario.traffic.active)
+        """Whether this episode runs in the process's :class:`_SharedSimulation` (kept
+        running between episodes) rather than in a SUMO started for it alone."""
+
+    @property
+    def workdir(self) -> Path:
+        """Where the per-episode route file goes: the given directory, else a temporary one
+        made on first use (an episode in the shared simulation writes none)."""
+        if self._workdir is None:
+            self._tmp = tempfile.TemporaryDirectory(prefix="warnsim-")
+            self._workdir = Path(self._tmp.name)
+        return self._workdir
 
     # ------------------------------------------------------------------ lifecycle
     def __enter__(self) -> SumoWorld:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: type[BaseException] | None, *exc: object) -> None:
+        self.close(discard=exc_type is not None)
 
-    def _write_vehicles(self, init: list[Placement] | None = None) -> Path:
-        """The per-episode route file (the scenario's geometry was checked when it loaded)."""
-        init = placements(self.sc) if init is None else init
+    def _routes_xml(self, init: list[Placement], vehicles: bool = True) -> str:
+        """The per-episode route file: the vehicle types and routes, then (``vehicles``) the
+        vehicles and the flows (the scenario's geometry was checked when it loaded)."""
         lines = ['<?xml version="1.0" encoding="UTF-8"?>\n<routes>\n']
-        ego_route = "road"
         if self.sc.route is not None:  # the scenario's own route for the ego's
-            ego_route = "__ego_route"
-            lines.append(f'    <route id="{ego_route}" edges={quoteattr(self.sc.route)}/>\n')
+            lines.append(f'    <route id="{_EGO_ROUTE}" edges={quoteattr(self.sc.route)}/>\n')
         for p in init:
             lines.append(_vtype_xml(f"__{p.vid}", p.vtype, p.max_speed))
         for p in init:
-            route = ego_route
             if p.depart is not None:  # its own route, from an edge of its own
-                route = f"__route_{p.vid}"
-                lines.append(f'    <route id={quoteattr(route)} '
+                lines.append(f'    <route id={quoteattr(self._route_of(p))} '
                              f'edges={quoteattr(" ".join(p.depart.edges))}/>\n')
-            lines.append(_vehicle_xml(p.vid, f"__{p.vid}", p.lane, p.front, p.speed, route))
-        for f in self.sc.traffic.flows:
+            if vehicles:
+                lines.append(_vehicle_xml(p.vid, f"__{p.vid}", p.lane, p.front, p.speed,
+                                          self._route_of(p)))
+        for f in self.sc.traffic.flows if vehicles else ():
             lines.append(_vtype_xml(f"__flow_{f.id}", self.sc.vehicle_types[f.vtype],
                                     f.desired_speed or MAX_SPEED, f.speed_factor))
             end = self.sc.duration if f.end is None else f.end
-            lines.append(f'    <flow id={quoteattr(f.id)} type="__flow_{f.id}" route="{ego_route}" '
+            lines.append(f'    <flow id={quoteattr(f.id)} type="__flow_{f.id}" '
+                         f'route="{self._route_of(None)}" '
                          f'begin="{f.begin!r}" end="{end!r}" vehsPerHour="{f.vehs_per_hour!r}" '
                          f'departLane={quoteattr(f.depart_lane)} '
                          f'departSpeed={quoteattr(f.depart_speed)} '
                          f'departPos={quoteattr(f.depart_pos)}/>\n')
         lines.append("</routes>\n")
+        return "".join(lines)
+
+    def _route_of(self, p: Placement | None) -> str:
+        """The route id a vehicle is written on: its own (``depart``), else the ego's."""
+        if p is not None and p.depart is not None:
+            return f"__route_{p.vid}"
+        return "road" if self.sc.route is None else _EGO_ROUTE
+
+    def _write_vehicles(self, init: list[Placement] | None = None) -> Path:
+        """The per-episode route file, written into the work directory."""
+        init = placements(self.sc) if init is None else init
         path = self.workdir / "vehicles.rou.xml"
-        path.write_text("".join(lines))
+        path.write_text(self._routes_xml(init))
         return path
 
     def args(self, vehicles: Path) -> list[str]:
@@ -293,8 +412,12 @@ class SumoWorld:
         if _open_world is not None and _open_world is not self:
             raise SumoError("one SUMO simulation per process: close the other SumoWorld first")
         init = placements(self.sc)
-        vehicles = self._write_vehicles(init)
-        if self.backend == "libsumo":
+        if self.reusing:
+            self.api = _SharedSimulation.attach(self, init)
+            _open_world = self
+        elif self.backend == "libsumo":
+            vehicles = self._write_vehicles(init)
+            release_shared()
             try:
                 libsumo.start(self.args(vehicles))
             except libsumo.TraCIException as exc:
@@ -302,7 +425,7 @@ class SumoWorld:
             self.api = libsumo
             _open_world = self
         else:
-            self.api = self._start_traci(self.args(vehicles))
+            self.api = self._start_traci(self.args(self._write_vehicles(init)))
         api = self.api
         self.started = True
         api.simulationStep()  # inserts every vehicle at its departPos: the scene at t = 0
@@ -405,13 +528,20 @@ class SumoWorld:
             self.api.vehicle.setColor(EGO, WARNING_COLOURS[warning])
             self.api.vehicle.highlight(EGO, WARNING_COLOURS[warning], -1, 255, 0.5, 0)
 
-    def close(self) -> None:
+    def close(self, discard: bool = False) -> None:
+        """End the episode. A shared simulation is emptied and kept for the next episode
+        (``discard``: closed, e.g. after an error left it in an unknown state)."""
         global _open_world
         if self.started:
             self.started = False
             if self.backend == "libsumo":
                 _open_world = None
-                libsumo.close()
+                if self.reusing and not discard:
+                    _SharedSimulation.detach()
+                else:
+                    release_shared()
+                    with contextlib.suppress(libsumo.FatalTraCIError, libsumo.TraCIException):
+                        libsumo.close()  # not open when the shared start itself failed
             else:
                 self.api.close()
         if self._proc is not None:
@@ -422,6 +552,7 @@ class SumoWorld:
         if self._tmp is not None:
             self._tmp.cleanup()
             self._tmp = None
+            self._workdir = None
 
     # ------------------------------------------------------------------ stepping
     @property
@@ -500,4 +631,4 @@ class SumoWorld:
 
 
 __all__ = ["BACKENDS", "DANGEROUS", "EGO", "SUMO_OUTPUTS", "SumoError", "SumoWorld",
-           "sumo_binary", "sumo_output_args"]
+           "release_shared", "sumo_binary", "sumo_output_args"]
