@@ -19,8 +19,18 @@ except ImportError:  # pragma: no cover
 JIT_ENABLED = _numba is not None and os.environ.get("WARNSIM_NO_JIT", "") != "1"
 
 
-def njit(fn: Callable[..., Any]) -> Callable[..., Any]:
-    """``numba.njit(cache=True)`` when available and enabled, else the function itself."""
-    if JIT_ENABLED:
-        return _numba.njit(cache=True)(fn)  # type: ignore[union-attr]
-    return fn
+def njit(fn: Callable[..., Any] | None = None, *, helper: bool = False) -> Any:
+    """``numba.njit(cache=True)`` when available and enabled, else the function itself.
+
+    ``helper=True`` (as ``@njit(helper=True)``) compiles a function that takes arrays but
+    allocates none without numba's reference counting (``_nrt=False``): otherwise every call
+    increments and decrements a count per array argument, atomic operations that cost
+    several times the arithmetic of a search step (measured: a simulation step of a branch
+    65 ns with them, 16 ns without). A helper must not create arrays (numba refuses to
+    compile one that does). No floating-point result changes."""
+    def wrap(f: Callable[..., Any]) -> Callable[..., Any]:
+        if JIT_ENABLED:
+            return _numba.njit(cache=True, _nrt=not helper)(f)  # type: ignore[union-attr]
+        return f
+
+    return wrap if fn is None else wrap(fn)

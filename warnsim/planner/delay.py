@@ -39,7 +39,7 @@ from warnsim.planner.prediction import Prediction
 from warnsim.planner.search import N_W, TreeSearch
 
 
-@njit
+@njit(helper=True)
 def _credit(t: int, w: int, q: float, pk_mass: np.ndarray, pk_te: np.ndarray,
             pk_clock: np.ndarray, pk_row: np.ndarray, pk_after: np.ndarray,
             pk_credit: np.ndarray, r_b: np.ndarray, cum_b: np.ndarray, g: np.ndarray,
@@ -75,7 +75,7 @@ def _credit(t: int, w: int, q: float, pk_mass: np.ndarray, pk_te: np.ndarray,
     return out
 
 
-@njit
+@njit(helper=True)
 def _pass_on(w: int, pk_mass: np.ndarray, pk_clock: np.ndarray, pk_row: np.ndarray,
              mats: np.ndarray, every: int) -> None:
     """Packets one planner step later: pending ones keep what ``w`` left unchanged, clocks

@@ -28,7 +28,7 @@ CF_PARAMS_AT = 19
 IDM + CAH (0: IDM), its coolness, the jerk limit of a braking build-up (``inf``: none)."""
 
 
-@njit
+@njit(helper=True)
 def leader_index(front: np.ndarray, rear: np.ndarray, in_path: np.ndarray, k: int, x: float
                  ) -> tuple[int, float]:
     """(index, bumper gap) of the nearest predicted vehicle in the path at step ``k`` ahead of
@@ -44,14 +44,14 @@ def leader_index(front: np.ndarray, rear: np.ndarray, in_path: np.ndarray, k: in
     return lead, gap
 
 
-@njit
+@njit(helper=True)
 def leader(front: np.ndarray, rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray, k: int,
            x: float) -> tuple[float, float]:
     j, gap = leader_index(front, rear, in_path, k, x)
     return gap, (vp[k, j] if j >= 0 else 0.0)
 
 
-@njit
+@njit(helper=True)
 def leader_accel(vp: np.ndarray, a_now: np.ndarray, j: int, k: int, dt: float) -> float:
     """The acceleration over the last step of predicted vehicle ``j`` at step ``k``
     (``a_now`` at k = 0, as measured; 0 for no vehicle)."""
@@ -60,7 +60,7 @@ def leader_accel(vp: np.ndarray, a_now: np.ndarray, j: int, k: int, dt: float) -
     return a_now[j] if k == 0 else (vp[k, j] - vp[k - 1, j]) / dt
 
 
-@njit
+@njit(helper=True)
 def substep(x: float, v: float, behaviour: int, k: int, front: np.ndarray, rear: np.ndarray,
             vp: np.ndarray, in_path: np.ndarray, params: np.ndarray, a_prev: float,
             a_now: np.ndarray) -> tuple[float, float, float, bool]:
@@ -102,7 +102,7 @@ def substep(x: float, v: float, behaviour: int, k: int, front: np.ndarray, rear:
     return x1, v1, reward, gap1 < 0.0
 
 
-@njit
+@njit(helper=True)
 def _step_branch(x: float, v: float, a_prev: float, behaviour: int, aeb_on: bool, k: int,
                  front: np.ndarray, rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray,
                  a_now: np.ndarray, params: np.ndarray

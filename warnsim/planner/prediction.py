@@ -28,10 +28,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from warnsim.idm import idm_scalar
+from warnsim.planner import oracle_kernel
 from warnsim.scenario import Scenario
 from warnsim.scene import DANGEROUS, Scene
-from warnsim.script import ScriptRunner, view_of
 
 if TYPE_CHECKING:
     from warnsim.planner.causal import CausalSettings
@@ -183,72 +182,62 @@ class Oracle(Predictor):
                          **{v.id: v.manoeuvres.manoeuvres for v in scenario.scripted.vehicles}}
         duration = scenario.lane_change_duration
         self._lat_rate = scenario.lane_width / duration if duration else 0.0
+        self._encoded = {vid: oracle_kernel.encode(m) for vid, m in self._scripts.items()}
+        self._cand: dict[tuple[str, ...], tuple[np.ndarray, ...]] = {}
+        self._lane_ys: dict[tuple[float, ...], np.ndarray] = {}
 
-    def _runners(self, scene: Scene, ids: list[str], dt: float) -> dict[int, ScriptRunner]:
-        """A runner per scripted candidate, in the state SUMO's has now (a fresh one where
-        the scene carries none, e.g. a synthetic scene), commanding its current speed."""
-        states = dict(scene.scripts)
-        out = {}
+    def _candidates(self, ids: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                          np.ndarray, np.ndarray]:
+        """What the kernel needs of a candidate set (cached: it changes rarely): each
+        candidate's script row (-1: none), the scripts (padded), their lengths, each
+        candidate's IDM row, the scripts' rows of vehicles they are in."""
+        out = self._cand.get(ids)
+        if out is not None:
+            return out
+        runner = np.full(len(ids), -1, dtype=np.int64)
+        scripts, owners = [], []
+        vtype = np.zeros((len(ids), 8))
         for j, vid in enumerate(ids):
-            if vid in self._scripts:
-                speed = float(scene.v[scene.ids.index(vid)])
-                r = ScriptRunner(vid, self._scripts[vid], speed, self.sc.ego.lane, dt,
-                                 states.get(vid))
-                out[j] = r.copy(speed=speed)
+            if vid in self._encoded:
+                rows, to = self._encoded[vid]
+                rows = rows.copy()
+                for i, target in enumerate(to):  # trigger targets as candidate indices
+                    if target is not None:
+                        rows[i, 9] = ids.index(target) if target in ids else oracle_kernel.TO_UNSEEN
+                runner[j] = len(scripts)
+                scripts.append(rows)
+                owners.append(j)
+            elif vid in self._types:
+                vt, v0 = self._types[vid]
+                vtype[j] = (vt.tau, vt.min_gap, vt.accel, vt.decel, vt.delta,
+                            vt.emergency_decel, v0, 1.0)
+        width = max((len(r) for r in scripts), default=1)
+        man = np.zeros((len(scripts), max(width, 1), len(oracle_kernel.MAN_FIELDS)))
+        for r, rows in enumerate(scripts):
+            man[r, :len(rows)] = rows
+        n_man = np.array([len(r) for r in scripts], dtype=np.int64)
+        out = self._cand[ids] = (runner, man, n_man, vtype, np.array(owners, dtype=np.int64))
         return out
 
     def _trajectories(self, scene, t, steps, dt, idx):  # type: ignore[no-untyped-def]
-        n = len(idx)
-        front, v, y = (np.empty((steps + 1, n)) for _ in range(3))
-        front[0], v[0], y[0] = scene.s[idx], scene.v[idx], scene.y[idx]
-        ids = [scene.ids[i] for i in idx]
-        length = scene.length[idx]
-        width = scene.width[idx]
-        runners = self._runners(scene, ids, dt)
-        target: dict[int, float | None] = {}
-        for j, r in runners.items():
-            lane = r.lateral_target()
-            target[j] = None if lane is None else self._lane_y(scene, lane)
-        order = np.argsort(-front[0], kind="stable")
-        for k in range(steps):
-            tk = t + k * dt
-            # a trigger sees the predicted candidates, the ego at constant speed
-            view = view_of(ids, front[k], length, v[k], scene.ego_s + scene.ego_v * k * dt,
-                           scene.ego_v)
-            y[k + 1] = y[k]
-            for j in order:
-                if j in runners:
-                    cmd = runners[j].step(tk, view)
-                    v[k + 1, j] = cmd.speed
-                    if cmd.lane_change is not None:
-                        target[j] = self._lane_y(scene, cmd.lane_change)
-                    if target[j] is not None:
-                        step = min(self._lat_rate * dt, abs(target[j] - y[k, j]))
-                        y[k + 1, j] = y[k, j] + math.copysign(step, target[j] - y[k, j])
-                else:
-                    vt, v0 = self._types.get(ids[j], (None, None))
-                    gap, v_lead = math.inf, v[k, j]
-                    for i in range(n):
-                        if i != j and front[k, i] > front[k, j] and \
-                                abs(y[k, i] - y[k, j]) < 0.5 * (width[i] + width[j]):
-                            g = front[k, i] - length[i] - front[k, j]
-                            if g < gap:
-                                gap, v_lead = g, v[k, i]
-                    if vt is None:  # not a background vehicle of this scenario: keep speed
-                        acc = 0.0
-                    else:
-                        acc = idm_scalar(v[k, j], v_lead, gap, v0, vt.tau, vt.min_gap,
-                                         vt.accel, vt.decel, vt.delta)
-                        acc = max(acc, -vt.emergency_decel)
-                    v[k + 1, j] = max(0.0, v[k, j] + acc * dt)
-                front[k + 1, j] = front[k, j] + 0.5 * (v[k, j] + v[k + 1, j]) * dt
-        return front, v, y
-
-    def _lane_y(self, scene: Scene, lane: int) -> float:
-        """The lateral position of a lane's centre (the ego's lane for a cut-in)."""
-        if lane == self.sc.ego.lane or lane >= len(scene.lane_ys):
-            return scene.ego_lane_y
-        return scene.lane_ys[lane]
+        ids = tuple(scene.ids[i] for i in idx)
+        runner, man, n_man, vtype, owners = self._candidates(ids)
+        front0, v0 = scene.s[idx], scene.v[idx]
+        scripts = dict(scene.scripts)
+        states = np.zeros((len(owners), 4))
+        for r, j in enumerate(owners):  # each runner in the state SUMO's has now
+            st = scripts.get(ids[j])
+            if st is not None:
+                states[r, :3] = (st.index, float(st.running), st.began)
+            states[r, 3] = v0[j]  # commanding its current speed
+        lane_ys = self._lane_ys.get(scene.lane_ys)
+        if lane_ys is None:
+            lane_ys = self._lane_ys[scene.lane_ys] = np.array(scene.lane_ys, dtype=float)
+        return oracle_kernel.oracle_trajectories(
+            float(t), int(steps), float(dt), front0, v0, scene.y[idx], scene.length[idx],
+            scene.width[idx], runner, man, n_man, states, vtype, float(scene.ego_s),
+            float(scene.ego_v), int(self.sc.ego.lane), float(scene.ego_lane_y), lane_ys,
+            float(self._lat_rate))
 
 
 def make_predictor(name: str, scenario: Scenario, causal: CausalSettings | None = None,
