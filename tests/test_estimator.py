@@ -146,3 +146,27 @@ def test_degenerate_belief_falls_back_to_the_initial_one(cfg: Config, model: Dri
     filt.correct(11.0, np.inf, 0.0, 0.0)
     assert filt.n_fallbacks == 1
     np.testing.assert_array_equal(filt.belief, filt.initial)
+
+
+def test_the_closed_loops_scalar_reward_and_likelihood_equal_the_array_ones() -> None:
+    """The per-step shortcuts of the closed loop give the array formulas' values to the bit:
+    ``trajectory_reward_scalar`` and the estimator's per-behaviour log-likelihood."""
+    import dataclasses
+
+    from warnsim.config import load_config
+    from warnsim.driver import gaussian_loglik
+    from warnsim.rewards import trajectory_reward, trajectory_reward_scalar
+
+    cfg = load_config()
+    rp = dataclasses.replace(cfg.reward, v_desire=11.0)
+    rng = np.random.default_rng(3)
+    for v, a in zip(rng.uniform(0, 15, 20000).tolist(), rng.uniform(-9, 2, 20000).tolist(),
+                    strict=True):
+        assert trajectory_reward_scalar(v, a, rp) == float(trajectory_reward(v, a, rp))
+    model = DriverModel.from_config(cfg, 11.0, 0.1)
+    f = BeliefFilter.from_config(cfg, model, ModeSpace(10, 15))
+    for _ in range(2000):
+        v, gap, v_lead, a_obs = (float(x) for x in rng.uniform([0, 1, 0, -9], [15, 40, 15, 2]))
+        means = np.asarray(model.behaviour_means_scalar(v, gap, v_lead))[f.space.behaviour]
+        ref = np.logaddexp(gaussian_loglik(a_obs, means, f.sigma) + f._log_keep, f._log_outlier)
+        assert f.log_likelihood(v, gap, v_lead, a_obs).tobytes() == ref.tobytes()

@@ -38,7 +38,7 @@ from warnsim.estimator import BeliefFilter
 from warnsim.methods import EpisodeContext, Observation, WarningMethod
 from warnsim.metrics import episode_measures
 from warnsim.modes import ModeSpace
-from warnsim.rewards import trajectory_reward
+from warnsim.rewards import trajectory_reward_scalar
 from warnsim.scenario import Scenario
 from warnsim.scene import time_to_collision
 from warnsim.sumo_world import SumoWorld, sumo_output_args
@@ -182,14 +182,14 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 belief.observe_step(v, gap, v_lead, a_applied, a_lead, a_before)
             a_before = a_applied
             driver.advance()
-            reward += float(trajectory_reward(v, a_applied, rp))
+            reward += trajectory_reward_scalar(v, a_applied, rp)
             accels.append(a_applied)
             if world.ego_collided:
                 collision_time = round((k + 1) * dt, 9)
                 break
         collided = not math.isnan(collision_time)
         if collided:  # standing still to the end of the episode
-            reward += (scenario.n_steps - k - 1) * float(trajectory_reward(0.0, 0.0, rp))
+            reward += (scenario.n_steps - k - 1) * trajectory_reward_scalar(0.0, 0.0, rp)
         _, gap, v_lead = scene.leader()  # the final state counts for the gap measures
         gaps.append(gap)
         speeds.append(scene.ego_v)

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from warnsim.config import Config
-from warnsim.driver import DriverModel, gaussian_loglik
+from warnsim.driver import LOG_SQRT_2PI, DriverModel
 from warnsim.modes import BLIND, SAFE, Kind, ModeSpace
 from warnsim.transition import TransitionModel
 from warnsim.warning import WarningLevel
@@ -45,7 +45,11 @@ class BeliefFilter:
         last = [i for i, m in enumerate(self.space.modes)
                 if m.kind is Kind.DELAY and m.before is Kind.BLIND and m.clock == 1]
         self._last_delay = np.array(last, dtype=np.intp)
+        targets = self.space.advance[self._last_delay]
+        self._expire_to = targets if len(set(targets.tolist())) == len(targets) else None
         eps = float(outlier_weight)
+        self._log_norm = float(np.log(sigma))  # gaussian_loglik's, once
+        self._behaviour = self.space.behaviour
         self._log_keep = math.log1p(-eps)
         self._log_outlier = (math.log(eps) - math.log(model.accel_max + model.decel_max)
                              if eps > 0 else -math.inf)
@@ -66,10 +70,15 @@ class BeliefFilter:
         """Log of the (outlier-mixed) likelihood of ``a_obs`` under every mode (``a_lead``:
         the leader's acceleration, ``a_prev``: the ego's of the step before, for the models
         that use them)."""
-        means3 = np.asarray(self.model.behaviour_means_scalar(v, gap, v_lead, a_lead, a_prev))
-        means = means3[self.space.behaviour]
-        gauss = gaussian_loglik(a_obs, means, self.sigma) + self._log_keep
-        return np.logaddexp(gauss, self._log_outlier)
+        means3 = self.model.behaviour_means_scalar(v, gap, v_lead, a_lead, a_prev)
+        # per behaviour (a mode's likelihood is its behaviour's), gaussian_loglik's
+        # operations in plain floats: the same values as on the modes' array
+        sigma, norm, keep = self.sigma, self._log_norm, self._log_keep
+        gauss = []
+        for m in means3:
+            z = (a_obs - m) / sigma
+            gauss.append(-0.5 * z * z - norm - LOG_SQRT_2PI + keep)
+        return np.logaddexp(np.array(gauss), self._log_outlier)[self._behaviour]
 
     def correct(self, v: float, gap: float, v_lead: float, a_obs: float, a_lead: float = 0.0,
                 a_prev: float | None = None) -> None:
@@ -94,8 +103,11 @@ class BeliefFilter:
         in this step: a reaction that has begun but that no action has shown yet.
         """
         self.just_expired = np.zeros(len(self.space))
-        np.add.at(self.just_expired, self.space.advance[self._last_delay],
-                  self.belief[self._last_delay])
+        if self._expire_to is not None:  # distinct targets: each gets its one mass
+            self.just_expired[self._expire_to] = self.belief[self._last_delay]
+        else:
+            np.add.at(self.just_expired, self.space.advance[self._last_delay],
+                      self.belief[self._last_delay])
         self.belief = self.space.advance_belief(self.belief)
 
     def observe_step(self, v: float, gap: float, v_lead: float, a_obs: float,

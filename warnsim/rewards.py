@@ -21,4 +21,15 @@ def trajectory_reward(v: np.ndarray | float, a: np.ndarray | float, p: RewardPar
         raise ValueError("v_desire is not resolved: pass it or set reward.v_desire")
     v = np.asarray(v, dtype=float)
     a = np.asarray(a, dtype=float)
-    return -p.w_v * (v - vd) ** 2 - p.w_acc * a**2
+    return -p.w_v * (v - vd) ** 2 - p.w_acc * (a * a)
+
+
+def trajectory_reward_scalar(v: float, a: float, p: RewardParams) -> float:
+    """:func:`trajectory_reward` of one step in plain floats (the closed loop's, every step):
+    the same operations on the same scalars, so the same value to the bit: there the speed
+    term is a numpy float64 squared by C's ``pow`` (as Python's ``**``), the acceleration a
+    0-d array that numpy squares as ``a * a``."""
+    vd = p.v_desire
+    if vd is None:
+        raise ValueError("v_desire is not resolved: pass it or set reward.v_desire")
+    return -p.w_v * (v - vd) ** 2 - p.w_acc * (a * a)

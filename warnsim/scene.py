@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from warnsim._jit import njit
 from warnsim.script import ScriptState, TriggerView, view_of
 
 EGO = "ego"
@@ -60,13 +61,29 @@ class Scene:
 
     def leader(self) -> tuple[int, float, float]:
         """(index into the others or -1, bumper gap m, leader speed m/s) of the nearest
-        vehicle in the ego's path; ``(-1, inf, nan)`` when the path is free."""
-        mask = self.in_path()
-        if not mask.any():
+        vehicle in the ego's path (:meth:`in_path`; the first of equal gaps); ``(-1, inf,
+        nan)`` when the path is free."""
+        i, gap = _leader(self.s, self.y, self.length, self.width, self.ego_s,
+                         self.ego_lane_y, self.lane_width)
+        if i < 0:
             return -1, math.inf, math.nan
-        gaps = np.where(mask, self.s - self.length - self.ego_s, np.inf)
-        i = int(np.argmin(gaps))
-        return i, float(gaps[i]), float(self.v[i])
+        return i, gap, float(self.v[i])
+
+
+@njit(helper=True)
+def _leader(s: np.ndarray, y: np.ndarray, length: np.ndarray, width: np.ndarray, ego_s: float,
+            ego_lane_y: float, lane_width: float) -> tuple[int, float]:
+    """:meth:`Scene.leader`'s search in one compiled loop (the closed loop calls it every
+    step): the same comparisons as :meth:`Scene.in_path`, the same gap arithmetic."""
+    best = -1
+    gap = math.inf
+    for i in range(s.shape[0]):
+        if abs(y[i] - ego_lane_y) < 0.5 * (lane_width + width[i]) and s[i] > ego_s:
+            g = s[i] - length[i] - ego_s
+            if best < 0 or g < gap:
+                best = i
+                gap = g
+    return best, gap
 
 
 def time_to_collision(gap: float, v_ego: float, v_lead: float) -> float:

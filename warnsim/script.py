@@ -163,6 +163,13 @@ class ScriptRunner:
             return view is not None and trigger_holds(m.trigger, self.vid, view)
         return m.start is None or t >= m.start - TIME_EPS
 
+    def needs_view(self) -> bool:
+        """Whether the coming step may consult a trigger (the manoeuvre that can begin in it
+        has one): without, :meth:`step` can be given no view."""
+        i, running = self.state.index, self.state.running
+        nxt = i + 1 if running else i  # a running one may end, and the next begin
+        return nxt < len(self.manoeuvres) and self.manoeuvres[nxt].trigger is not None
+
     def step(self, t: float, view: TriggerView | None) -> Command:
         """Advance to the step starting at ``t`` and return its command."""
         s = self.state

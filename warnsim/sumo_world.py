@@ -574,8 +574,6 @@ class SumoWorld:
             lengths, widths = lengths[keep], widths[keep]
         pos, spd, acc, lane, lat, pos_lat, road = _VARS
         offsets, centres = self._offsets, self._lane_centres
-        n = len(ids)
-        s, v, a, y, vy, ln = (np.empty(n) for _ in range(6))
 
         def frame(vid: str, r: dict) -> tuple[float, float]:
             edge = r[road]
@@ -585,24 +583,29 @@ class SumoWorld:
                                 f"({', '.join(e for e in offsets if not e.startswith(':'))})")
             return offsets[edge] + r[pos], centres[edge][int(r[lane])] + r[pos_lat]
 
-        for i, vid in enumerate(ids):
-            r = res[vid]
-            s[i], y[i] = frame(vid, r)
-            v[i], a[i], ln[i], vy[i] = r[spd], r[acc], r[lane], r[lat]
+        rows = [res[vid] for vid in ids]
+        sy = [frame(vid, r) for vid, r in zip(ids, rows, strict=True)]
+        s = np.array([p[0] for p in sy], dtype=float)
+        y = np.array([p[1] for p in sy], dtype=float)
+        v = np.array([r[spd] for r in rows], dtype=float)
+        a = np.array([r[acc] for r in rows], dtype=float)
+        vy = np.array([r[lat] for r in rows], dtype=float)
+        ln = np.array([r[lane] for r in rows], dtype=int)
         ego = res[EGO]
         ego_s, ego_y = frame(EGO, ego)
         ego_lanes = centres[ego[road]]
         return Scene(t=self.t, ego_s=ego_s, ego_v=ego[spd], ego_a=ego[acc],
                      ego_y=ego_y, ego_lane=int(ego[lane]), ego_length=self._ego_len,
                      ego_lane_y=ego_lanes[int(ego[lane])], lane_width=self.sc.lane_width,
-                     ids=ids, s=s, v=v, a=a, y=y, vy=vy, lane=ln.astype(int),
+                     ids=ids, s=s, v=v, a=a, y=y, vy=vy, lane=ln,
                      length=lengths, width=widths, lane_ys=ego_lanes,
                      scripts=tuple((r.vid, r.state) for r in self._runners))
 
     def _script(self) -> None:
         """Every scripted vehicle's command for the coming step, from the scene at its start."""
-        view = trigger_view(self._scene)
-        for r in self._runners:
+        runners = self._runners
+        view = trigger_view(self._scene) if any(r.needs_view() for r in runners) else None
+        for r in runners:
             cmd = r.step(self.t, view)
             if cmd.lane_change is not None:
                 self.api.vehicle.changeLane(r.vid, cmd.lane_change, self.sc.duration + 1.0)
