@@ -242,3 +242,20 @@ def back_propagate(spine_rew: np.ndarray, spine_coll: np.ndarray, roll_root: np.
             value = best
             seq[r, t] = best_w
     return q_root, seq
+
+
+@njit
+def search_tree(x0: float, v0: float, spine_sched: np.ndarray, roll_root: np.ndarray,
+                roll_step: np.ndarray, roll_sched: np.ndarray, roll_prob: np.ndarray,
+                stay_prob: np.ndarray, front: np.ndarray, rear: np.ndarray, vp: np.ndarray,
+                in_path: np.ndarray, params: np.ndarray, every: int, horizon: int, a0: float,
+                a_now: np.ndarray, costs: np.ndarray, gamma: float, penalty: float
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """A decision's whole tree in one call: :func:`simulate_tree`, :func:`rollout_returns`
+    and :func:`back_propagate`; returns ``Q`` ``(R, W)`` and the spines' warning sequences."""
+    spine_rew, spine_coll, roll_rew, roll_coll = simulate_tree(
+        x0, v0, spine_sched, roll_root, roll_step, roll_sched, front, rear, vp, in_path, params,
+        every, horizon, a0, a_now)
+    returns = rollout_returns(roll_rew, roll_coll, roll_step, every, gamma, penalty)
+    return back_propagate(spine_rew, spine_coll, roll_root, roll_step, roll_prob, returns,
+                          stay_prob, costs, every, gamma, penalty)

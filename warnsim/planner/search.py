@@ -11,6 +11,7 @@ which warning) depends only on the root mode and is cached.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -38,6 +39,22 @@ class TreeStructure:
     roll_sched: np.ndarray  # (B, K) behaviours from its own start
     roll_prob: np.ndarray  # (B, W) probability of its outcome under each warning
     stay_prob: np.ndarray  # (H, W) probability that the spine's mode is unchanged
+
+
+@dataclass(frozen=True)
+class RootBatch:
+    """The trees of a set of root modes, stacked as the kernel takes them."""
+
+    spine_sched: np.ndarray  # (R, K)
+    roll_root: np.ndarray  # (B,) the root row each rollout belongs to
+    roll_step: np.ndarray  # (B,)
+    roll_sched: np.ndarray  # (B, K)
+    roll_prob: np.ndarray  # (B, W)
+    stay_prob: np.ndarray  # (R, H, W)
+
+
+MAX_BATCHES = 4096
+"""Root sets whose stacked trees a searcher keeps (then it starts afresh)."""
 
 
 class TreeSearch:
@@ -71,6 +88,7 @@ class TreeSearch:
                                 *model.vector],
                                dtype=float)
         self._structures: dict[int, TreeStructure] = {}
+        self._batches: dict[tuple[int, ...], RootBatch] = {}
 
     @property
     def n_modes(self) -> int:
@@ -142,37 +160,52 @@ class TreeSearch:
             roll_sched=roll_sched, roll_prob=np.array(probs).reshape(len(steps), N_W),
             stay_prob=stay)
 
+    def batch(self, roots: Sequence[int]) -> RootBatch:
+        """The trees of ``roots`` stacked for the kernel (cached per root set: a POMDP's set
+        of modes above the belief floor recurs from decision to decision)."""
+        key = tuple(roots)
+        b = self._batches.get(key)
+        if b is None:
+            if len(self._batches) >= MAX_BATCHES:
+                self._batches.clear()
+            structs = [self.structure(r) for r in roots]
+            b = self._batches[key] = RootBatch(
+                spine_sched=np.stack([s.spine_sched for s in structs]),
+                roll_root=np.concatenate([np.full(len(s.roll_step), i, dtype=np.int64)
+                                          for i, s in enumerate(structs)]),
+                roll_step=np.concatenate([s.roll_step for s in structs]),
+                roll_sched=np.concatenate([s.roll_sched for s in structs]),
+                roll_prob=np.concatenate([s.roll_prob for s in structs]),
+                stay_prob=np.stack([s.stay_prob for s in structs]))
+        return b
+
+    def _check(self, pred: Prediction) -> None:
+        if pred.steps < self.n_steps:
+            raise ValueError(f"prediction covers {pred.steps} steps, the horizon needs "
+                             f"{self.n_steps}")
+
     def simulate(self, x0: float, v0: float, pred: Prediction, roots: list[int],
                  a0: float = 0.0
                  ) -> tuple[list[TreeStructure], tuple[np.ndarray, ...], np.ndarray]:
         """Simulate every spine and rollout of ``roots``; returns the structures, the kernel's
         outputs and each rollout's root row."""
-        if pred.steps < self.n_steps:
-            raise ValueError(f"prediction covers {pred.steps} steps, the horizon needs "
-                             f"{self.n_steps}")
-        structs = [self.structure(r) for r in roots]
-        spine_sched = np.stack([s.spine_sched for s in structs])
-        roll_root = np.concatenate([np.full(len(s.roll_step), i, dtype=np.int64)
-                                    for i, s in enumerate(structs)])
-        roll_step = np.concatenate([s.roll_step for s in structs])
-        roll_sched = np.concatenate([s.roll_sched for s in structs])
-        out = kernel.simulate_tree(float(x0), float(v0), spine_sched, roll_root, roll_step,
-                                   roll_sched, pred.front, pred.rear, pred.v, pred.in_path,
-                                   self.params, self.every, self.horizon, float(a0),
-                                   pred.accel_now)
-        return structs, out, roll_root
+        self._check(pred)
+        b = self.batch(roots)
+        out = kernel.simulate_tree(float(x0), float(v0), b.spine_sched, b.roll_root,
+                                   b.roll_step, b.roll_sched, pred.front, pred.rear, pred.v,
+                                   pred.in_path, self.params, self.every, self.horizon,
+                                   float(a0), pred.accel_now)
+        return [self.structure(r) for r in roots], out, b.roll_root
 
     def q_values(self, x0: float, v0: float, pred: Prediction, roots: list[int],
                  a0: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """``(Q (R, W), warning sequences (R, H))`` for the root modes ``roots``; ``a0`` is
-        the ego's acceleration of the last step (where an AEB branch's jerk limit starts)."""
-        structs, (spine_rew, spine_coll, roll_rew, roll_coll), roll_root = self.simulate(
-            x0, v0, pred, roots, a0)
-        roll_step = np.concatenate([s.roll_step for s in structs])
-        roll_prob = np.concatenate([s.roll_prob for s in structs])
-        stay = np.stack([s.stay_prob for s in structs])
-        returns = kernel.rollout_returns(roll_rew, roll_coll, roll_step, self.every,
-                                         self.gamma, self.penalty)
-        return kernel.back_propagate(spine_rew, spine_coll, roll_root, roll_step, roll_prob,
-                                     returns, stay, self.costs, self.every, self.gamma,
-                                     self.penalty)
+        the ego's acceleration of the last step (where an AEB branch's jerk limit starts).
+        One compiled call (:func:`kernel.search_tree`)."""
+        self._check(pred)
+        b = self.batch(roots)
+        return kernel.search_tree(float(x0), float(v0), b.spine_sched, b.roll_root,
+                                  b.roll_step, b.roll_sched, b.roll_prob, b.stay_prob,
+                                  pred.front, pred.rear, pred.v, pred.in_path, self.params,
+                                  self.every, self.horizon, float(a0), pred.accel_now,
+                                  self.costs, self.gamma, self.penalty)
