@@ -147,3 +147,27 @@ def test_causal_searchers_log_their_hypotheses_and_avoid_a_hard_brake() -> None:
     r = run_episode(sc, causal, make_method("pomdp"), seed=3)
     assert r.summary["collided"] == 0
     assert all(d["hypotheses"].startswith("dangerous:decay=") for d in r.decisions)
+
+
+def test_the_compiled_integration_equals_the_array_loop() -> None:
+    """The causal prediction's compiled integration is numpy's ``maximum`` / ``clip`` loop
+    element by element: the same bytes, stops at 0 and at the lane limits included."""
+    from warnsim.planner.causal import _integrate
+
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        n, steps, dt = int(rng.integers(1, 5)), 50, 0.1
+        front, v, y = (np.empty((steps + 1, n)) for _ in range(3))
+        front[0], v[0] = rng.uniform(100, 200, n), rng.choice([0.0, 0.3, 8.0, 14.0], n)
+        y[0] = rng.uniform(-6.0, 0.0, n)
+        acc = rng.choice([0.0, -6.0, -0.5, 1.0], (n, steps)) * rng.uniform(0.5, 1.5, (n, 1))
+        vy = rng.choice([0.0, -1.6, 1.3], n)
+        lo, hi = -4.8, -1.6
+        ref = [a.copy() for a in (front, v, y)]
+        for k in range(steps):
+            ref[1][k + 1] = np.maximum(ref[1][k] + acc[:, k] * dt, 0.0)
+            ref[0][k + 1] = ref[0][k] + 0.5 * (ref[1][k] + ref[1][k + 1]) * dt
+            ref[2][k + 1] = np.clip(ref[2][k] + vy * dt, lo, hi)
+        _integrate(front, v, y, acc, vy, dt, lo, hi)
+        for a, b in zip((front, v, y), ref, strict=True):
+            assert a.tobytes() == b.tobytes()

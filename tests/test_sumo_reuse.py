@@ -100,14 +100,15 @@ def test_a_failed_episode_discards_the_shared_simulation(tmp_path: Path) -> None
 
 def test_what_needs_a_fresh_sumo_gets_one(tmp_path: Path) -> None:
     """SUMO's own traffic (its draws follow the episode's seed), SUMO outputs (written at
-    SUMO's close) and extra SUMO options start a SUMO for the episode alone."""
+    SUMO's close), extra SUMO options and the GUI start a SUMO for the episode alone."""
     motorway = load_scenario(SC / "motorway" / "scenario.yaml")
     hard = load_scenario(PAPER["hard_brake"])
     assert SumoWorld(hard, 0).reusing
     assert not SumoWorld(motorway, 0).reusing
     assert not SumoWorld(hard, 0, extra_args=["--device.ssm.explicit", "ego"]).reusing
     assert not SumoWorld(hard, 0, reuse=False).reusing
-    assert not SumoWorld(hard, 0, backend="traci").reusing
+    assert SumoWorld(hard, 0, backend="traci").reusing
+    assert not SumoWorld(hard, 0, backend="traci", gui=True).reusing
     out = {"fcd": str(tmp_path / "fcd.xml")}
     run_episode(hard, CFG, make_method("none"), seed=1, d_gap=13.5)
     r = run_episode(hard, CFG, make_method("none"), seed=1, d_gap=13.5, sumo_outputs=out)
@@ -129,3 +130,20 @@ def test_a_changed_network_file_restarts_the_shared_simulation(tmp_path: Path) -
     net.write_text(net.read_text())  # a new modification time
     run_episode(sc, CFG, make_method("none"), seed=0)
     assert sumo_world._SharedSimulation.current is not first
+
+
+def test_traci_episodes_share_one_sumo_process_and_match_libsumo(tmp_path: Path) -> None:
+    sc = load_scenario(PAPER["cut_in"])
+    got = []
+    for backend in ("traci", "traci", "libsumo"):
+        r = run_episode(sc, CFG, make_method("pomdp"), seed=6, d_gap=8.5, backend=backend)
+        got.append(_bytes(tmp_path, r))
+        if backend == "traci":
+            proc = sumo_world._SharedSimulation.current.proc  # type: ignore[union-attr]
+            assert proc is not None and proc.poll() is None  # the sumo process lives on
+            if len(got) == 1:
+                first = proc
+            else:
+                assert proc is first
+    assert first.poll() is not None  # libsumo's episode closed the TraCI simulation
+    assert got[0] == got[1] == got[2]

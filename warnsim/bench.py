@@ -23,17 +23,20 @@ def _stats(times_s: list[float]) -> dict[str, float]:
             "min_ms": float(a.min())}
 
 
-def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
+def bench_episode(n: int = 200, warmup: int = 5, rounds: int = 4) -> dict[str, Any]:
     """Wall time of one 8 s hard_brake episode (13.5 m) with ``--method none``.
 
     ``full``: a SAFE driver, so the episode runs its whole 8 s (80 SUMO steps, 16 decisions);
     ``blind``: the paper's BLIND driver, whose episode ends at its collision; ``pomdp``: a
     pomdp episode (the paper's prior; the colliding ones left out, so that all run 8 s);
-    ``sumo_start``: starting and closing SUMO alone, part of every episode; ``bare_sumo``: the
-    same episode in SUMO with no Python logic (start, the insertion step and 80 steps, close),
-    the floor ``none_vs_bare_sumo`` and ``pomdp_vs_bare_sumo`` are measured against (issue 17:
-    the figures that count); ``traci_full``: the ``full`` episode with ``--backend traci``
-    (the ``sumo`` binary over a socket), and ``traci_vs_libsumo`` its time over libsumo's;
+    ``fresh_full``: the full episode with a SUMO started for it alone (``reuse_sumo=False``:
+    what the process's shared simulation saves); ``sumo_start``: starting and closing SUMO
+    alone; ``bare_sumo``: the same episode in SUMO with no Python logic (start, the insertion
+    step and 80 steps, close), the floor ``none_vs_bare_sumo`` and ``pomdp_vs_bare_sumo`` are
+    measured against (issue 17: the figures that count; the full, pomdp and bare episodes
+    are measured in ``rounds`` alternating blocks, so that a change of the machine's load
+    moves all three); ``traci_full``: the ``full`` episode with ``--backend traci`` (the
+    ``sumo`` binary over a socket), and ``traci_vs_libsumo`` its time over libsumo's;
     ``curved_full``, ``merge_full``: a SAFE driver's episode on the curved road and on the
     merge (``sumo_scenarios/curved/``, ``merge/``; the merge's 10 s, three edges).
     """
@@ -46,68 +49,73 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     from warnsim.sumo_world import SumoWorld, release_shared
 
     sc = load_scenario(_scenario_path("hard_brake")).with_gap(13.5)
+    safe = load_config(None, {"driver.initial_mode": "safe"})
+    prior = load_config(None, {"estimator.initial_belief": {"blind": 0.99, "safe": 0.01}})
     out: dict[str, Any] = {"episodes": n}
-    for label, over in (("full", {"driver.initial_mode": "safe"}), ("blind", {})):
-        cfg = load_config(None, over)
-        times = []
-        for i in range(warmup + n):
+
+    def episodes(cfg: Any, method: str, count: int, scenario: Any = sc, skip: int = 0,
+                 keep_collided: bool = True, **kw: Any) -> tuple[list[float], Any]:
+        times, r = [], None
+        for i in range(skip + count):
             t0 = time.perf_counter()
-            r = run_episode(sc, cfg, make_method("none"), seed=i, record_steps=False)
-            if i >= warmup:
+            r = run_episode(scenario, cfg, make_method(method), seed=i, record_steps=False, **kw)
+            if i >= skip and (keep_collided or not r.summary["collided"]):
                 times.append(time.perf_counter() - t0)
-        out[label] = {**_stats(times), "steps": sc.n_steps if label == "full" else None,
-                      "collided_last": r.summary["collided"]}
-    pomdp_times = []
-    cfg = load_config(None, {"estimator.initial_belief": {"blind": 0.99, "safe": 0.01}})
-    for i in range(warmup + max(20, n // 4)):
-        t0 = time.perf_counter()
-        r = run_episode(sc, cfg, make_method("pomdp"), seed=i, record_steps=False)
-        if i >= warmup and not r.summary["collided"]:
-            pomdp_times.append(time.perf_counter() - t0)
-    out["pomdp"] = _stats(pomdp_times)
-    cfg = load_config(None, {"driver.initial_mode": "safe"})
+        return times, r
+
+    world = SumoWorld(sc, 0)
+    args = world.args(world._write_vehicles())
+
+    def bare(count: int) -> list[float]:
+        release_shared()  # the episodes' shared simulation: libsumo is started by hand here
+        times = []
+        for _ in range(count):
+            t0 = time.perf_counter()
+            libsumo.start(args)
+            for _ in range(sc.n_steps + 1):  # the insertion step, then the episode's steps
+                libsumo.simulationStep()
+            libsumo.close()
+            times.append(time.perf_counter() - t0)
+        return times
+
+    episodes(safe, "none", warmup)
+    episodes(prior, "pomdp", warmup)
+    full: list[float] = []
+    pomdp: list[float] = []
+    floor: list[float] = []
+    for _ in range(rounds):
+        full += episodes(safe, "none", max(1, n // rounds))[0]
+        pomdp += episodes(prior, "pomdp", max(5, n // (4 * rounds)), keep_collided=False)[0]
+        floor += bare(max(12, n // (2 * rounds)))
+    out["full"] = {**_stats(full), "steps": sc.n_steps}
+    out["pomdp"] = _stats(pomdp)
+    out["bare_sumo"] = _stats(floor)
+    blind, r = episodes(load_config(), "none", n, skip=warmup)
+    out["blind"] = {**_stats(blind), "collided_last": r.summary["collided"]}
+    out["fresh_full"] = _stats(episodes(safe, "none", max(20, n // 4), skip=2,
+                                        reuse_sumo=False)[0])
     for label, path in (("curved_full", ROOT / "sumo_scenarios" / "curved" / "hard_brake.yaml"),
                         ("merge_full", ROOT / "sumo_scenarios" / "merge" / "scenario.yaml")):
         other = load_scenario(path)  # the full episode on another network
-        other_times = []
-        for i in range(warmup + max(20, n // 4)):
-            t0 = time.perf_counter()
-            run_episode(other, cfg, make_method("none"), seed=i, record_steps=False)
-            if i >= warmup:
-                other_times.append(time.perf_counter() - t0)
-        out[label] = {**_stats(other_times), "steps": other.n_steps}
-    traci_times = []  # the same full episodes over TraCI (the sumo binary of eclipse-sumo)
-    cfg = load_config(None, {"driver.initial_mode": "safe"})
-    for i in range(2 + max(10, n // 10)):
-        t0 = time.perf_counter()
-        run_episode(sc, cfg, make_method("none"), seed=i, record_steps=False, backend="traci")
-        if i >= 2:
-            traci_times.append(time.perf_counter() - t0)
-    out["traci_full"] = _stats(traci_times)
+        times, _ = episodes(safe, "none", max(20, n // 4), other, skip=warmup)
+        out[label] = {**_stats(times), "steps": other.n_steps}
+    out["traci_full"] = _stats(episodes(safe, "none", max(10, n // 10), skip=2,
+                                        backend="traci")[0])
     out["traci_vs_libsumo"] = out["traci_full"]["p50_ms"] / out["full"]["p50_ms"]
-    release_shared()  # the episodes' shared simulation: libsumo is started by hand below
-    world = SumoWorld(sc, 0)
-    args = world.args(world._write_vehicles())
-    times, bare = [], []
+    release_shared()
+    times = []
     for _ in range(50):
         t0 = time.perf_counter()
         libsumo.start(args)
         libsumo.simulationStep()
         libsumo.close()
         times.append(time.perf_counter() - t0)
-    for _ in range(max(50, n // 2)):  # the floor: the same episode in SUMO, no Python logic
-        t0 = time.perf_counter()
-        libsumo.start(args)
-        for _ in range(sc.n_steps + 1):  # the insertion step, then the episode's steps
-            libsumo.simulationStep()
-        libsumo.close()
-        bare.append(time.perf_counter() - t0)
     world.close()
     out["sumo_start"] = _stats(times)
-    out["bare_sumo"] = _stats(bare)
     out["episodes_per_s_full"] = 1e3 / out["full"]["p50_ms"]
     out["none_vs_bare_sumo"] = out["full"]["p50_ms"] / out["bare_sumo"]["p50_ms"]
     out["pomdp_vs_bare_sumo"] = out["pomdp"]["p50_ms"] / out["bare_sumo"]["p50_ms"]
+    out["fresh_vs_shared"] = out["fresh_full"]["p50_ms"] / out["full"]["p50_ms"]
     return out
 
 
@@ -199,6 +207,24 @@ def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
         times.append(time.perf_counter() - t0)
     out["reference_p50_ms"] = float(np.median(times) * 1e3)
     out["speedup_vs_reference"] = out["reference_p50_ms"] / out["mdp_p50_ms"]
+    # the oracle's prediction alone: compiled, and the plain-Python reference it reproduces
+    import sys
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    try:
+        from reference_oracle import ReferenceOracle
+    finally:
+        sys.path.pop(0)
+    steps, dt = mdp.search.n_steps, mdp.search.dt
+    for label, predictor, calls in (("oracle_predict", mdp.predictor, n),
+                                    ("reference_oracle", ReferenceOracle(ctx.scenario),
+                                     max(20, n // 20))):
+        times = []
+        for _ in range(calls):
+            t0 = time.perf_counter()
+            predictor.predict(obs.scene, obs.t, steps, dt)
+            times.append(time.perf_counter() - t0)
+        out[f"{label}_p50_ms"] = float(np.median(times) * 1e3)
     return out
 
 
@@ -249,6 +275,8 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                               "sumo_start_p50_ms": res["sumo_start"]["p50_ms"],
                               "bare_sumo_p50_ms": res["bare_sumo"]["p50_ms"],
                               "none_vs_bare_sumo": res["none_vs_bare_sumo"],
+                              "fresh_full_p50_ms": res["fresh_full"]["p50_ms"],
+                              "fresh_vs_shared": res["fresh_vs_shared"],
                               "pomdp_vs_bare_sumo": res["pomdp_vs_bare_sumo"],
                               "curved_full_p50_ms": res["curved_full"]["p50_ms"],
                               "merge_full_p50_ms": res["merge_full"]["p50_ms"],
@@ -263,8 +291,9 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                   f"p90 {f['p90_ms']:.2f} ms, min {f['min_ms']:.2f} ms "
                   f"({res['episodes_per_s_full']:.0f} episodes/s on one core)")
             print(f"  BLIND driver (ends at collision): p50 {b['p50_ms']:.2f} ms")
-            print(f"  of which SUMO start+close: p50 {s['p50_ms']:.2f} ms "
-                  f"({100 * s['p50_ms'] / f['p50_ms']:.0f} % of a full episode)")
+            print(f"  SUMO start+close alone: p50 {s['p50_ms']:.2f} ms; the full episode with a "
+                  f"SUMO of its own (no shared simulation): p50 {res['fresh_full']['p50_ms']:.2f}"
+                  f" ms, {res['fresh_vs_shared']:.2f}x")
             print(f"  pomdp episode (the paper's prior, not colliding): p50 "
                   f"{res['pomdp']['p50_ms']:.2f} ms")
             print(f"  bare SUMO (start, the same {sc_steps(res)} steps, close; no Python "
@@ -283,7 +312,8 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
         keys = ("mdp_p50_ms", "mdp_p99_ms", "pomdp_p50_ms", "pomdp_p99_ms",
                 "pomdp_delay_p50_ms", "pomdp_delay_p99_ms", "pomdp_causal_p50_ms",
                 "pomdp_causal_p99_ms", "pomdp_delay_causal_p50_ms",
-                "pomdp_delay_causal_p99_ms", "speedup_vs_reference")
+                "pomdp_delay_causal_p99_ms", "speedup_vs_reference", "oracle_predict_p50_ms",
+                "reference_oracle_p50_ms")
         if as_json:
             print(json.dumps({k: res[k] for k in keys}))
         else:
@@ -298,6 +328,8 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                       f"{worlds})")
             print(f"  reference (plain loops, mdp tree) p50 {res['reference_p50_ms']:.2f} ms: "
                   f"fast mdp is {res['speedup_vs_reference']:.0f}x faster")
+            print(f"  the oracle's prediction alone: p50 {res['oracle_predict_p50_ms']:.3f} ms "
+                  f"compiled, {res['reference_oracle_p50_ms']:.3f} ms in plain Python")
         return 0
     if what == "sweep":
         res = bench_sweep(n)

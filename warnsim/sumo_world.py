@@ -25,13 +25,16 @@ SUMO is the world. It is started with:
 - ``--seed``: from the episode's seed, so SUMO's own randomness (none by default: every
   vehicle type has ``speedDev 0``) is reproducible too.
 
-Every vehicle is written into a per-episode additional file with ``insertionChecks="none"``,
-so it is inserted at its exact position and speed even when that is unsafe. The ego has speed
-mode 0 and lane-change mode 0: its speed is set every step and followed exactly. The dangerous
-vehicle is scripted the same way; background vehicles drive with SUMO's IDM, lane changes off.
+Every vehicle is inserted with ``insertionChecks="none"``, at its exact position and speed
+even when that is unsafe: written into a per-episode route file, or -- in the simulation a
+process keeps between episodes (:class:`_SharedSimulation`, the default wherever it serves)
+-- added with ``vehicle.add`` under ``--insertion-checks none``. The ego has speed mode 0 and
+lane-change mode 0: its speed is set every step and followed exactly. The dangerous vehicle
+is scripted the same way; background vehicles drive with SUMO's IDM, lane changes off.
 
 libsumo runs one simulation per process and is not thread-safe (eclipse-sumo/sumo #7694,
-#12475): a process holds at most one open libsumo :class:`SumoWorld`.
+#12475): a process holds at most one open libsumo :class:`SumoWorld`, and at most one shared
+simulation (:func:`release_shared` closes it; it closes at exit).
 
 Backends: ``libsumo`` (default: SUMO inside this process) or ``traci`` (the ``sumo`` binary,
 or ``sumo-gui`` to watch, from the ``eclipse-sumo`` package, driven over a socket). Both run
@@ -209,40 +212,44 @@ def _feeders(api: Any, route: list[str], offsets: dict[str, float],
 
 
 class _SharedSimulation:
-    """The libsumo simulation a process keeps running between its episodes.
+    """The SUMO simulation a process keeps running between its episodes.
 
     Starting SUMO (reading the network and the options) costs more than an 8 s episode's
-    steps (``warnsim bench episode``: ``sumo_start``). An episode that needs nothing of a fresh
-    start -- the libsumo backend, no SUMO outputs or extra options, no SUMO-generated traffic
-    -- therefore runs in the simulation the previous episode left: SUMO is started once per
-    network, options and vehicle types (the key), with ``--insertion-checks none`` and a
-    route file of the vehicle types and routes only; each episode adds its vehicles with
-    ``vehicle.add`` (the route file's attributes, ``depart`` now) and removes them at its
-    end. SUMO's time runs on across episodes; nothing of SUMO's dynamics depends on it (its
-    clock is integer milliseconds), and the episode's own clock starts at 0 as before.
-    SUMO's random streams are the first episode's (``--seed``), which is why traffic
-    (SUMO's own draws) always gets a fresh start: without it, the scenario vehicles' types
-    have ``speedDev 0`` and nothing in SUMO draws. Tested: every method gives the same
-    bytes on the paper's scenarios as with a fresh SUMO per episode
-    (``tests/test_sumo_reuse.py``).
+    steps (``warnsim bench episode``: ``sumo_start``; over TraCI a process start too). An
+    episode that needs nothing of a fresh start -- no SUMO outputs or extra options, no
+    SUMO-generated traffic, no GUI -- therefore runs in the simulation the previous episode
+    left: SUMO is started once per backend, network, options and vehicle types (the key),
+    with ``--insertion-checks none`` and a route file of the vehicle types and routes only;
+    each episode adds its vehicles with ``vehicle.add`` (the route file's attributes,
+    ``depart`` now) and removes them at its end. SUMO's time runs on across episodes;
+    nothing of SUMO's dynamics depends on it (its clock is integer milliseconds), and the
+    episode's own clock starts at 0 as before. SUMO's random streams are the first
+    episode's (``--seed``), which is why traffic (SUMO's own draws) always gets a fresh
+    start: without it, the scenario vehicles' types have ``speedDev 0`` and nothing in SUMO
+    draws. Tested: every method gives the same bytes on every example network as with a
+    fresh SUMO per episode (``tests/test_sumo_reuse.py``).
     """
 
     current: _SharedSimulation | None = None
 
-    def __init__(self, key: tuple[Any, ...], tmp: tempfile.TemporaryDirectory[str]) -> None:
+    def __init__(self, key: tuple[Any, ...], tmp: tempfile.TemporaryDirectory[str], api: Any,
+                 proc: subprocess.Popen[bytes] | None) -> None:
         self.key = key
         self.tmp = tmp
+        self.api = api
+        self.proc = proc
 
     @classmethod
     def attach(cls, world: SumoWorld, init: list[Placement]) -> Any:
         """The shared simulation for ``world``'s episode, with its vehicles added (inserted
-        by the next step); started first when there is none for this key."""
+        by the next step); started first when there is none for this key. Returns the API
+        to drive it (``libsumo``, or the TraCI connection)."""
         static = world._routes_xml(init, vehicles=False)
         args = world.args(Path("__VEHICLES__"))
         i = args.index("--seed")
         road = read_road(world.sc.sumocfg_path, str(world.sc.sumocfg_path), world.sc.route)
         files = (str(world.sc.sumocfg_path), road.net_file, *road.route_files)
-        key = (*args[:i], *args[i + 2:], static,
+        key = (world.backend, *args[:i], *args[i + 2:], static,
                *(os.stat(f).st_mtime_ns for f in files))
         shared = cls.current
         if shared is not None and shared.key != key:
@@ -252,32 +259,78 @@ class _SharedSimulation:
             tmp = tempfile.TemporaryDirectory(prefix="warnsim-shared-")
             types = Path(tmp.name) / "types.rou.xml"
             types.write_text(static)
-            start = [a.replace("__VEHICLES__", str(types)) for a in args]
+            start = [*(a.replace("__VEHICLES__", str(types)) for a in args),
+                     "--insertion-checks", "none"]
             try:
-                libsumo.start([*start, "--insertion-checks", "none"])
-            except libsumo.TraCIException as exc:
+                if world.backend == "libsumo":
+                    try:
+                        libsumo.start(start)
+                    except libsumo.TraCIException as exc:
+                        raise SumoError(f"SUMO refused {world.sc.sumocfg_path}: {exc}") from None
+                    api, proc = libsumo, None
+                else:
+                    api, proc = _launch_traci(start, str(world.sc.sumocfg_path))
+            except SumoError:
                 tmp.cleanup()
-                raise SumoError(f"SUMO refused {world.sc.sumocfg_path}: {exc}") from None
-            shared = cls.current = cls(key, tmp)
+                raise
+            shared = cls.current = cls(key, tmp, api, proc)
             _register_release()
+        api = shared.api
         for p in init:
             try:
-                libsumo.vehicle.add(p.vid, world._route_of(p), f"__{p.vid}", depart="now",
-                                    departLane=str(p.lane), departPos=repr(p.front),
-                                    departSpeed=repr(p.speed))
-            except libsumo.TraCIException as exc:
+                api.vehicle.add(p.vid, world._route_of(p), f"__{p.vid}", depart="now",
+                                departLane=str(p.lane), departPos=repr(p.front),
+                                departSpeed=repr(p.speed))
+            except _traci_errors() as exc:
                 release_shared()
                 raise SumoError(f"{world.sc.name}: SUMO refused vehicle {p.vid}: {exc}") from None
-        return libsumo
+        return api
 
     @classmethod
     def detach(cls) -> None:
         """An episode ended well: remove its vehicles (its last step inserted them all)."""
+        shared = cls.current
+        if shared is None:
+            return
         try:
-            for vid in libsumo.vehicle.getIDList():
-                libsumo.vehicle.remove(vid)
-        except libsumo.TraCIException:
+            for vid in shared.api.vehicle.getIDList():
+                shared.api.vehicle.remove(vid)
+        except _traci_errors():
             release_shared()
+
+
+def _traci_errors() -> tuple[type[BaseException], ...]:
+    """The exceptions libsumo and TraCI raise for a refused command or a lost simulation."""
+    import traci
+
+    return (libsumo.TraCIException, libsumo.FatalTraCIError, traci.exceptions.TraCIException,
+            traci.exceptions.FatalTraCIError)
+
+
+def _launch_traci(args: list[str], source: str, gui: bool = False, gui_delay_ms: float = 100.0
+                  ) -> tuple[Any, subprocess.Popen[bytes]]:
+    """Start the ``sumo`` (``sumo-gui``) binary on a free port and connect to it: (the
+    connection, the process)."""
+    import sumolib
+    import traci
+
+    cmd = [sumo_binary(gui), *args[1:]]
+    if gui:
+        cmd += ["--start", "true", "--quit-on-end", "true", "--delay", repr(float(gui_delay_ms))]
+    port = sumolib.miscutils.getFreeSocketPort()
+    proc = subprocess.Popen([*cmd, "--remote-port", str(port)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE)
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):  # traci prints every retry
+            conn = traci.connect(port, numRetries=2000, proc=proc, waitBetweenRetries=0.005,
+                                 label=f"warnsim-{port}-{os.getpid()}")
+    except (traci.exceptions.FatalTraCIError, traci.exceptions.TraCIException) as exc:
+        err = b""
+        if proc.poll() is not None and proc.stderr is not None:
+            err = proc.stderr.read()
+        msg = " ".join(err.decode(errors="replace").split()) or str(exc)
+        raise SumoError(f"SUMO refused {source}: {msg}") from None
+    return conn, proc
 
 
 _release_registered = False
@@ -291,23 +344,31 @@ def _register_release() -> None:
 
 
 def release_shared() -> None:
-    """Close the libsumo simulation kept between episodes, if there is one (before starting
+    """Close the SUMO simulation kept between episodes, if there is one (before starting
     libsumo by hand, e.g. in a benchmark)."""
     shared = _SharedSimulation.current
     if shared is None:
         return
     _SharedSimulation.current = None
-    with contextlib.suppress(libsumo.FatalTraCIError, libsumo.TraCIException):
-        libsumo.close()
+    with contextlib.suppress(Exception):  # already lost: nothing left to close
+        shared.api.close()
+    if shared.proc is not None:
+        shared.proc.wait()
+        if shared.proc.stderr is not None:
+            shared.proc.stderr.close()
     shared.tmp.cleanup()
 
 
 class SumoWorld:
     """One SUMO simulation of one scenario episode. Use as a context manager.
 
-    ``reset()`` starts SUMO and inserts every vehicle (the scene is then at t = 0);
+    ``reset()`` starts SUMO (or, with ``reuse``, takes the process's shared simulation: see
+    :class:`_SharedSimulation`; :attr:`reusing` says whether it does) and inserts every
+    vehicle (the scene is then at t = 0);
     ``advance(ego_speed)`` sets the ego's speed for the coming step, runs the dangerous
-    vehicle's script and steps SUMO once. ``close()`` always closes the simulation.
+    vehicle's script and steps SUMO once. ``close()`` ends the episode: it closes the
+    simulation, or empties the shared one for the next episode (and closes it when the episode
+    ended in an error).
     """
 
     def __init__(self, scenario: Scenario, seed: int, workdir: str | os.PathLike | None = None,
@@ -331,7 +392,7 @@ class SumoWorld:
         self.k = 0
         self.started = False
         self.collisions: list[tuple[str, str, str]] = []
-        self.reusing = (reuse and backend == "libsumo" and not gui and not self.extra_args
+        self.reusing = (reuse and not gui and not self.extra_args
                         and not scenario.traffic.active)
         """Whether this episode runs in the process's :class:`_SharedSimulation` (kept
         running between episodes) rather than in a SUMO started for it alone."""
@@ -414,7 +475,8 @@ class SumoWorld:
         init = placements(self.sc)
         if self.reusing:
             self.api = _SharedSimulation.attach(self, init)
-            _open_world = self
+            if self.backend == "libsumo":
+                _open_world = self
         elif self.backend == "libsumo":
             vehicles = self._write_vehicles(init)
             release_shared()
@@ -497,28 +559,10 @@ class SumoWorld:
         return frame
 
     def _start_traci(self, args: list[str]) -> Any:
-        """Start the ``sumo`` (``sumo-gui``) binary on a free port and connect to it."""
-        import sumolib
-        import traci
-
-        cmd = [sumo_binary(self.gui), *args[1:]]
-        if self.gui:
-            cmd += ["--start", "true", "--quit-on-end", "true", "--delay",
-                    repr(float(self.gui_delay_ms))]
-        port = sumolib.miscutils.getFreeSocketPort()
-        self._proc = subprocess.Popen([*cmd, "--remote-port", str(port)],
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        try:
-            with contextlib.redirect_stdout(io.StringIO()):  # traci prints every retry
-                return traci.connect(port, numRetries=2000, proc=self._proc,
-                                     waitBetweenRetries=0.005, label=f"warnsim-{id(self)}")
-        except (traci.exceptions.FatalTraCIError, traci.exceptions.TraCIException) as exc:
-            err = b""
-            if self._proc.poll() is not None and self._proc.stderr is not None:
-                err = self._proc.stderr.read()
-            self._proc = None
-            msg = " ".join(err.decode(errors="replace").split()) or str(exc)
-            raise SumoError(f"SUMO refused {self.sc.sumocfg_path}: {msg}") from None
+        """Start the ``sumo`` (``sumo-gui``) binary for this episode alone and connect."""
+        api, self._proc = _launch_traci(args, str(self.sc.sumocfg_path), self.gui,
+                                        self.gui_delay_ms)
+        return api
 
     def show_warning(self, warning: str) -> None:
         """In sumo-gui: the ego's colour says the last warning; a new one highlights it."""
@@ -536,12 +580,12 @@ class SumoWorld:
             self.started = False
             if self.backend == "libsumo":
                 _open_world = None
-                if self.reusing and not discard:
-                    _SharedSimulation.detach()
-                else:
-                    release_shared()
-                    with contextlib.suppress(libsumo.FatalTraCIError, libsumo.TraCIException):
-                        libsumo.close()  # not open when the shared start itself failed
+            if self.reusing and not discard:
+                _SharedSimulation.detach()
+            elif self.reusing:
+                release_shared()
+            elif self.backend == "libsumo":
+                libsumo.close()
             else:
                 self.api.close()
         if self._proc is not None:

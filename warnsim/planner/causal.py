@@ -28,10 +28,13 @@ as the paper's tree treats the driver's mode).
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from warnsim._jit import njit
 from warnsim.planner.prediction import Prediction, Predictor, _lateral_limits, pack
 from warnsim.scene import Scene
 
@@ -62,14 +65,21 @@ class Track:
     weights: np.ndarray
 
 
+@functools.lru_cache(maxsize=16)
+def _kf_matrices(dt: float, jerk_sigma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``F``, ``F.T`` and the process noise ``jerk_sigma^2 G G^T`` of :func:`kf_step`."""
+    F = np.array([[1.0, dt], [0.0, 1.0]])
+    G = np.array([0.5 * dt * dt, dt])
+    return F, F.T, jerk_sigma**2 * np.outer(G, G)
+
+
 def kf_step(x: np.ndarray, P: np.ndarray, z: float, dt: float, jerk_sigma: float,
             speed_sigma: float) -> tuple[np.ndarray, np.ndarray]:
     """One predict-and-correct step of the speed/acceleration filter with a speed measurement
     ``z`` (m/s): ``x' = F x``, ``F = [[1, dt], [0, 1]]``, white jerk ``G = [dt^2/2, dt]``."""
-    F = np.array([[1.0, dt], [0.0, 1.0]])
-    G = np.array([0.5 * dt * dt, dt])
+    F, FT, Q = _kf_matrices(dt, jerk_sigma)
     x = F @ x
-    P = F @ P @ F.T + jerk_sigma**2 * np.outer(G, G)
+    P = F @ P @ FT + Q
     S = P[0, 0] + speed_sigma**2
     K = P[:, 0] / S
     x = x + K * (z - x[0])
@@ -88,6 +98,23 @@ def hypothesis_accels(v: float, a: float, dt: float, steps: int, settings: Causa
     out[2] = a
     out[3] = -settings.emergency_decel if v > 0.0 else 0.0
     return out
+
+
+@njit(helper=True)
+def _integrate(front: np.ndarray, v: np.ndarray, y: np.ndarray, acc: np.ndarray,
+               vy: np.ndarray, dt: float, lo: float, hi: float) -> None:
+    """Rows 1.. of ``front``, ``v``, ``y`` from row 0: each vehicle's accelerations ``acc``
+    (``(n, steps)``), the speed floored at 0, the lateral speed ``vy`` stopped at ``[lo,
+    hi]``; numpy's ``maximum`` and ``clip`` element by element (their NaN and tie rules), so
+    the values are those of the array loop it replaced."""
+    for k in range(front.shape[0] - 1):
+        for j in range(front.shape[1]):
+            u = v[k, j] + acc[j, k] * dt
+            v[k + 1, j] = u if (u >= 0.0 or math.isnan(u)) else 0.0  # np.maximum(u, 0)
+            front[k + 1, j] = front[k, j] + 0.5 * (v[k, j] + v[k + 1, j]) * dt
+            w = y[k, j] + vy[j] * dt
+            w = w if (math.isnan(w) or w > lo) else lo  # np.clip(w, lo, hi)
+            y[k + 1, j] = w if (math.isnan(w) or w < hi) else hi
 
 
 class CausalPredictor(Predictor):
@@ -118,7 +145,10 @@ class CausalPredictor(Predictor):
                 continue
             v_prev, a_prev = tr.x
             tr.x, tr.P = kf_step(tr.x, tr.P, z, self.dt, st.jerk_sigma, st.speed_sigma)
-            predicted = hypothesis_accels(v_prev, a_prev, self.dt, 1, st)[:, 0]
+            # hypothesis_accels(v_prev, a_prev, dt, 1, st)[:, 0]: at k = 0 the decay's factor
+            # is exp(-0) = 1 exactly
+            predicted = np.array([a_prev, 0.0, a_prev,
+                                  -st.emergency_decel if v_prev > 0.0 else 0.0])
             loglik = -0.5 * ((tr.x[1] - predicted) / st.accel_sigma) ** 2
             w = tr.weights * np.exp(loglik - loglik.max())
             w /= w.sum()
@@ -164,11 +194,7 @@ class CausalPredictor(Predictor):
             v[0, j] = v0
             h = hypothesis if vid == principal else int(np.argmax(self.weights(vid)))
             acc[j] = hypothesis_accels(v0, a0, dt, steps, self.settings)[h]
-        vy = scene.vy[ahead]
-        for k in range(steps):
-            v[k + 1] = np.maximum(v[k] + acc[:, k] * dt, 0.0)
-            front[k + 1] = front[k] + 0.5 * (v[k] + v[k + 1]) * dt
-            y[k + 1] = np.clip(y[k] + vy * dt, lo, hi)
+        _integrate(front, v, y, acc, scene.vy[ahead], dt, lo, hi)
         return pack(scene, ahead, front, v, y, dt)
 
     def describe(self) -> str:
