@@ -23,7 +23,44 @@ def _stats(times_s: list[float]) -> dict[str, float]:
             "min_ms": float(a.min())}
 
 
-def bench_episode(n: int = 200, warmup: int = 5, rounds: int = 4) -> dict[str, Any]:
+class _BareSumo:
+    """The bare-SUMO floor in a process of its own (libsumo runs one simulation per process,
+    and this one is kept by the episodes): ``run()`` times one start, ``steps`` steps and
+    close there, so that a bare episode can be measured between two warnsim episodes."""
+
+    def __init__(self, args: list[str], steps: int) -> None:
+        import multiprocessing
+
+        ctx = multiprocessing.get_context("spawn")
+        self._conn, child = ctx.Pipe()
+        self._proc = ctx.Process(target=_bare_worker, args=(child, args, steps), daemon=True)
+        self._proc.start()
+
+    def run(self) -> float:
+        self._conn.send("run")
+        return float(self._conn.recv())
+
+    def __enter__(self) -> _BareSumo:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._conn.send("stop")
+        self._proc.join(timeout=30)
+
+
+def _bare_worker(conn: Any, args: list[str], steps: int) -> None:
+    import libsumo
+
+    while conn.recv() == "run":
+        t0 = time.perf_counter()
+        libsumo.start(args)
+        for _ in range(steps):
+            libsumo.simulationStep()
+        libsumo.close()
+        conn.send(time.perf_counter() - t0)
+
+
+def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     """Wall time of one 8 s hard_brake episode (13.5 m) with ``--method none``.
 
     ``full``: a SAFE driver, so the episode runs its whole 8 s (80 SUMO steps, 16 decisions);
@@ -32,11 +69,12 @@ def bench_episode(n: int = 200, warmup: int = 5, rounds: int = 4) -> dict[str, A
     ``fresh_full``: the full episode with a SUMO started for it alone (``reuse_sumo=False``:
     what the process's shared simulation saves); ``sumo_start``: starting and closing SUMO
     alone; ``bare_sumo``: the same episode in SUMO with no Python logic (start, the insertion
-    step and 80 steps, close), the floor ``none_vs_bare_sumo`` and ``pomdp_vs_bare_sumo`` are
-    measured against (issue 17: the figures that count; the full, pomdp and bare episodes
-    are measured in ``rounds`` alternating blocks, so that a change of the machine's load
-    moves all three); ``traci_full``: the ``full`` episode with ``--backend traci`` (the
-    ``sumo`` binary over a socket), and ``traci_vs_libsumo`` its time over libsumo's;
+    step and 80 steps, close; in a process of its own), the floor ``none_vs_bare_sumo`` and
+    ``pomdp_vs_bare_sumo`` are measured against (issue 17: the figures that count; a full
+    episode, a bare one and every other time a pomdp one are run in turn, so that a slow
+    spell of the shared machine moves all three); ``traci_full``: the ``full`` episode with
+    ``--backend traci`` (the ``sumo`` binary over a socket), and ``traci_vs_libsumo`` its
+    time over libsumo's;
     ``curved_full``, ``merge_full``: a SAFE driver's episode on the curved road and on the
     merge (``sumo_scenarios/curved/``, ``merge/``; the merge's 10 s, three edges).
     """
@@ -54,39 +92,31 @@ def bench_episode(n: int = 200, warmup: int = 5, rounds: int = 4) -> dict[str, A
     out: dict[str, Any] = {"episodes": n}
 
     def episodes(cfg: Any, method: str, count: int, scenario: Any = sc, skip: int = 0,
-                 keep_collided: bool = True, **kw: Any) -> tuple[list[float], Any]:
+                 keep_collided: bool = True, seed0: int = 0, **kw: Any
+                 ) -> tuple[list[float], Any]:
         times, r = [], None
         for i in range(skip + count):
             t0 = time.perf_counter()
-            r = run_episode(scenario, cfg, make_method(method), seed=i, record_steps=False, **kw)
+            r = run_episode(scenario, cfg, make_method(method), seed=seed0 + i,
+                            record_steps=False, **kw)
             if i >= skip and (keep_collided or not r.summary["collided"]):
                 times.append(time.perf_counter() - t0)
         return times, r
 
     world = SumoWorld(sc, 0)
     args = world.args(world._write_vehicles())
-
-    def bare(count: int) -> list[float]:
-        release_shared()  # the episodes' shared simulation: libsumo is started by hand here
-        times = []
-        for _ in range(count):
-            t0 = time.perf_counter()
-            libsumo.start(args)
-            for _ in range(sc.n_steps + 1):  # the insertion step, then the episode's steps
-                libsumo.simulationStep()
-            libsumo.close()
-            times.append(time.perf_counter() - t0)
-        return times
-
     episodes(safe, "none", warmup)
     episodes(prior, "pomdp", warmup)
     full: list[float] = []
     pomdp: list[float] = []
     floor: list[float] = []
-    for _ in range(rounds):
-        full += episodes(safe, "none", max(1, n // rounds))[0]
-        pomdp += episodes(prior, "pomdp", max(5, n // (4 * rounds)), keep_collided=False)[0]
-        floor += bare(max(12, n // (2 * rounds)))
+    with _BareSumo(args, sc.n_steps + 1) as bare:  # the insertion step, then the episode's
+        bare.run()
+        for i in range(n):  # one of each in turn: a slow spell of the machine slows all three
+            full += episodes(safe, "none", 1, seed0=i)[0]
+            floor.append(bare.run())
+            if i % 2 == 0:
+                pomdp += episodes(prior, "pomdp", 1, keep_collided=False, seed0=i // 2)[0]
     out["full"] = {**_stats(full), "steps": sc.n_steps}
     out["pomdp"] = _stats(pomdp)
     out["bare_sumo"] = _stats(floor)

@@ -192,7 +192,7 @@ class ScriptRunner:
                 v = max(0.0, v - float(m.decel) * self.dt)  # type: ignore[arg-type]
             elif m.type == "accelerate":
                 v = min(float(m.target_speed), v + float(m.accel) * self.dt)  # type: ignore[arg-type]
-            self.state = dataclasses.replace(s, speed=v)
+            self.state = ScriptState(s.index, s.running, s.began, v)  # every step: no replace()
         return Command(self.state.speed, lane_change)
 
     def lateral_target(self) -> int | None:
