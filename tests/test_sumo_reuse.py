@@ -147,3 +147,14 @@ def test_traci_episodes_share_one_sumo_process_and_match_libsumo(tmp_path: Path)
                 assert proc is first
     assert first.poll() is not None  # libsumo's episode closed the TraCI simulation
     assert got[0] == got[1] == got[2]
+
+
+def test_two_traci_worlds_open_at_once_each_get_a_simulation() -> None:
+    sc = load_scenario(PAPER["hard_brake"]).with_gap(13.5)
+    with SumoWorld(sc, 0, backend="traci") as a, SumoWorld(sc, 0, backend="traci") as b:
+        sa, sb = a.reset(), b.reset()
+        assert a.reusing and not b.reusing
+        for _ in range(10):
+            sa, sb = a.advance(sa.ego_v), b.advance(sb.ego_v)
+        assert sa.ego_s == sb.ego_s and sa.s.tobytes() == sb.s.tobytes()
+    assert not sumo_world._SharedSimulation.busy()

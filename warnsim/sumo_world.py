@@ -238,6 +238,13 @@ class _SharedSimulation:
         self.tmp = tmp
         self.api = api
         self.proc = proc
+        self.in_use = False  # an episode is running in it
+
+    @classmethod
+    def busy(cls) -> bool:
+        """Whether an episode is running in the shared simulation now (a second world open at
+        the same time, over TraCI, gets a SUMO of its own)."""
+        return cls.current is not None and cls.current.in_use
 
     @classmethod
     def attach(cls, world: SumoWorld, init: list[Placement]) -> Any:
@@ -276,6 +283,7 @@ class _SharedSimulation:
             shared = cls.current = cls(key, tmp, api, proc)
             _register_release()
         api = shared.api
+        shared.in_use = True
         for p in init:
             try:
                 api.vehicle.add(p.vid, world._route_of(p), f"__{p.vid}", depart="now",
@@ -297,6 +305,8 @@ class _SharedSimulation:
                 shared.api.vehicle.remove(vid)
         except _traci_errors():
             release_shared()
+            return
+        shared.in_use = False
 
 
 def _traci_errors() -> tuple[type[BaseException], ...]:
@@ -473,6 +483,8 @@ class SumoWorld:
         if _open_world is not None and _open_world is not self:
             raise SumoError("one SUMO simulation per process: close the other SumoWorld first")
         init = placements(self.sc)
+        if self.reusing and _SharedSimulation.busy():
+            self.reusing = False  # another world's episode is running in it (TraCI)
         if self.reusing:
             self.api = _SharedSimulation.attach(self, init)
             if self.backend == "libsumo":
