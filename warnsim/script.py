@@ -1,9 +1,9 @@
 """A scripted vehicle's manoeuvre sequence, executed step by step. Pure Python, no SUMO.
 
-The same :class:`ScriptRunner` drives the vehicle in SUMO (:mod:`warnsim.sumo_world` sets the
-speed it commands and sends its lane changes) and in the ``oracle`` predictor (which copies
-the runner's state at a decision and runs it forward), so that the oracle predicts exactly
-what SUMO executes.
+:class:`ScriptRunner` drives the vehicle in SUMO (:mod:`warnsim.sumo_world` sets the speed it
+commands and sends its lane changes); the ``oracle`` predictor runs a compiled mirror of it
+(:mod:`warnsim.planner.oracle_kernel`) forward from the runner's state at a decision, tested
+bit-identical to running this class, so that the oracle predicts exactly what SUMO executes.
 
 Semantics, per simulation step starting at ``t`` on the scene at ``t``:
 

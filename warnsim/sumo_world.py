@@ -61,7 +61,7 @@ from xml.sax.saxutils import quoteattr
 import libsumo
 import numpy as np
 
-from warnsim.network import read_road
+from warnsim.network import ROUTE_ID, read_road
 from warnsim.scenario import MAX_SPEED, Placement, Scenario, VehicleType, placements
 from warnsim.scene import DANGEROUS, EGO, Scene, trigger_view
 from warnsim.script import ScriptRunner
@@ -133,7 +133,7 @@ def _vtype_xml(vid: str, t: VehicleType, max_speed: float, speed_factor: str = "
 
 
 def _vehicle_xml(vid: str, vtype: str, lane: int, pos: float, speed: float,
-                 route: str = "road") -> str:
+                 route: str = ROUTE_ID) -> str:
     return (f'    <vehicle id={quoteattr(vid)} type={quoteattr(vtype)} route={quoteattr(route)} '
             f'depart="0" departLane="{lane}" departPos="{pos!r}" departSpeed="{speed!r}" '
             f'insertionChecks="none"/>\n')
@@ -455,7 +455,7 @@ class SumoWorld:
         """The route id a vehicle is written on: its own (``depart``), else the ego's."""
         if p is not None and p.depart is not None:
             return f"__route_{p.vid}"
-        return "road" if self.sc.route is None else _EGO_ROUTE
+        return ROUTE_ID if self.sc.route is None else _EGO_ROUTE
 
     def _write_vehicles(self, init: list[Placement] | None = None) -> Path:
         """The per-episode route file, written into the work directory."""

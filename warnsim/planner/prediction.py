@@ -6,8 +6,9 @@ do not react to the ego's branch (the vehicles that could, the ones behind it, a
 its path), so one prediction serves every branch of a decision.
 
 - ``oracle`` (the paper's assumption of an accurate predictor): the scripted vehicles follow
-  the scenario's own script exactly as SUMO executes it (the same
-  :class:`~warnsim.script.ScriptRunner`, continuous lane changes at the lane-change rate);
+  the scenario's own script exactly as SUMO executes it (the
+  :class:`~warnsim.script.ScriptRunner`'s semantics, compiled in
+  :mod:`~warnsim.planner.oracle_kernel`; continuous lane changes at the lane-change rate);
   in-lane background vehicles follow SUMO's IDM with their own vehicle type behind the
   nearest predicted vehicle ahead.
 - ``constant_velocity``: every candidate keeps its speed and its lateral speed (lateral
@@ -163,9 +164,11 @@ class ConstantAcceleration(ConstantVelocity):
 class Oracle(Predictor):
     """The scenario's script for the scripted vehicles, SUMO's IDM for the others.
 
-    A scripted vehicle's future comes from a copy of its :class:`~warnsim.script.ScriptRunner`
-    in the state SUMO's has now (``Scene.scripts``), so time-started and chained manoeuvres
-    are predicted exactly; a trigger still to come (a gap, a TTC, the ego's position) is
+    A scripted vehicle's future comes from its :class:`~warnsim.script.ScriptRunner`'s state
+    now (``Scene.scripts``), run forward by the compiled mirror of the runner
+    (:func:`~warnsim.planner.oracle_kernel.oracle_trajectories`, bit-identical to the runner:
+    ``tests/reference_oracle.py``), so time-started and chained manoeuvres are predicted
+    exactly; a trigger still to come (a gap, a TTC, the ego's position) is
     evaluated with the ego at its current speed, and sees only the predicted candidates.
     Lateral motion goes toward the lane of the last lane change begun, at SUMO's rate
     (lane width over the lane-change duration).
@@ -189,8 +192,9 @@ class Oracle(Predictor):
     def _candidates(self, ids: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                           np.ndarray, np.ndarray]:
         """What the kernel needs of a candidate set (cached: it changes rarely): each
-        candidate's script row (-1: none), the scripts (padded), their lengths, each
-        candidate's IDM row, the scripts' rows of vehicles they are in."""
+        candidate's script (an index into the scripts, -1: none), the scripts (padded, their
+        triggers' targets as candidate indices), their lengths, each candidate's IDM row, and
+        the candidate each script belongs to."""
         out = self._cand.get(ids)
         if out is not None:
             return out
