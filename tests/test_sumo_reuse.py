@@ -158,3 +158,23 @@ def test_two_traci_worlds_open_at_once_each_get_a_simulation() -> None:
             sa, sb = a.advance(sa.ego_v), b.advance(sb.ego_v)
         assert sa.ego_s == sb.ego_s and sa.s.tobytes() == sb.s.tobytes()
     assert not sumo_world._SharedSimulation.busy()
+
+
+def test_vehicles_in_the_configurations_route_files_get_a_fresh_sumo(tmp_path: Path) -> None:
+    """A vehicle the sumocfg's own route file defines is in every episode, as with a SUMO
+    started per episode (a shared simulation would insert it in the first one only)."""
+    from scenes import scenario_copy
+
+    work = scenario_copy(SC / "hard_brake", "demand")
+    rou = work / "road.rou.xml"
+    text = rou.read_text()
+    rou.write_text(text.replace("</routes>", '    <vehicle id="parked" route="road" depart="0" '
+                                'departPos="900" departSpeed="0"/>\n</routes>'))
+    sc = load_scenario(work / "scenario.yaml").with_gap(13.5)
+    world = SumoWorld(sc, 0)
+    assert not world.reusing
+    for _ in range(2):
+        with SumoWorld(sc, 0) as w:
+            assert "parked" in w.reset().ids
+    plain = load_scenario(PAPER["hard_brake"])
+    assert SumoWorld(plain, 0).reusing

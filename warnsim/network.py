@@ -25,6 +25,12 @@ ROUTE_ID = "road"
 """The route every scenario vehicle is written on (``sumo_scenarios/*/road.rou.xml``)."""
 
 
+DEMAND_TAGS = ("vehicle", "trip", "flow", "person", "personFlow", "container",
+               "containerFlow")
+"""Elements of a route file that make SUMO insert something: a configuration whose route
+files have any gets a fresh SUMO for every episode (:mod:`warnsim.sumo_world`)."""
+
+
 @dataclass(frozen=True)
 class Road:
     """The first edge of route ``road``: where every vehicle of a scenario departs."""
@@ -38,6 +44,7 @@ class Road:
     edges: tuple[str, ...] = ()  # the route's edges
     edge_info: tuple[tuple[str, int, float], ...] = ()  # every edge: (id, lanes, length m)
     links: tuple[tuple[str, str, float], ...] = ()  # (from, to, junction lane length m)
+    demand: bool = False  # the route files insert vehicles of their own (DEMAND_TAGS)
 
     def edge_of(self, edge_id: str) -> tuple[int, float] | None:
         """(lanes, length m) of an edge of the network, ``None`` if it has none such."""
@@ -115,13 +122,15 @@ def _read_road(cfg_path: str, _mtime_ns: int, route: str | None = None) -> Road:
     route_files = _input_values(cfg, "route-files", cfg_path)
     edges = route.split() if route is not None else None
     key = "route" if route is not None else "sumocfg"
-    for rf in route_files if route is None else []:
+    demand = False
+    for rf in route_files:
         try:
             root = ElementTree.parse(rf).getroot()
         except ElementTree.ParseError as exc:
             raise ConfigError(cfg_path, "sumocfg", f"route file {rf} is not valid XML: {exc}"
                               ) from None
-        for element in root.iter("route"):
+        demand = demand or any(True for tag in DEMAND_TAGS for _ in root.iter(tag))
+        for element in root.iter("route") if route is None else ():
             if element.get("id") == ROUTE_ID:
                 edges = (element.get("edges") or "").split()
     if not edges:
@@ -140,7 +149,7 @@ def _read_road(cfg_path: str, _mtime_ns: int, route: str | None = None) -> Road:
             links.append((e.getID(), nxt.getID(), net.getLane(via).getLength() if via else 0.0))
     road = Road(edge=edges[0], length=0.0, lane_widths=(), net_file=str(net_file),
                 route_files=tuple(str(f) for f in route_files), edges=tuple(edges),
-                edge_info=tuple(info), links=tuple(links))
+                edge_info=tuple(info), links=tuple(links), demand=demand)
     route_length = road.path_length(edges, f"route {ROUTE_ID if route is None else route!r}")
     if isinstance(route_length, str):
         raise ConfigError(cfg_path, key, route_length)
@@ -150,4 +159,4 @@ def _read_road(cfg_path: str, _mtime_ns: int, route: str | None = None) -> Road:
                                route_length=route_length)
 
 
-__all__ = ["ROUTE_ID", "Road", "read_road"]
+__all__ = ["DEMAND_TAGS", "ROUTE_ID", "Road", "read_road"]
