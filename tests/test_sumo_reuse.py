@@ -178,3 +178,22 @@ def test_vehicles_in_the_configurations_route_files_get_a_fresh_sumo(tmp_path: P
             assert "parked" in w.reset().ids
     plain = load_scenario(PAPER["hard_brake"])
     assert SumoWorld(plain, 0).reusing
+
+
+def test_traffic_lights_or_additional_files_get_a_fresh_sumo() -> None:
+    """State that runs with SUMO's clock (a traffic light's program, a detector) would start
+    each shared episode elsewhere in its cycle: such a configuration is never shared."""
+    from scenes import scenario_copy
+
+    work = scenario_copy(SC / "hard_brake", "clocked")
+    cfg = work / "hard_brake.sumocfg"
+    (work / "extra.add.xml").write_text("<additional/>\n")
+    cfg.write_text(cfg.read_text().replace(
+        '<route-files value="road.rou.xml"/>',
+        '<route-files value="road.rou.xml"/>\n        <additional-files value="extra.add.xml"/>'))
+    sc = load_scenario(work / "scenario.yaml").with_gap(13.5)
+    assert not SumoWorld(sc, 0).reusing
+    r = run_episode(sc, CFG, make_method("none"), seed=2)
+    assert sumo_world._SharedSimulation.current is None
+    assert r.summary == run_episode(load_scenario(PAPER["hard_brake"]).with_gap(13.5), CFG,
+                                    make_method("none"), seed=2).summary

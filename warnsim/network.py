@@ -28,7 +28,9 @@ ROUTE_ID = "road"
 DEMAND_TAGS = ("vehicle", "trip", "flow", "person", "personFlow", "container",
                "containerFlow")
 """Elements of a route file that make SUMO insert something: a configuration whose route
-files have any gets a fresh SUMO for every episode (:mod:`warnsim.sumo_world`)."""
+files have any gets a fresh SUMO for every episode (:mod:`warnsim.sumo_world`), as does one
+whose network has traffic lights or that loads additional files (their programs, detectors
+and signs run with SUMO's clock, which a shared simulation does not reset: ``clocked``)."""
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,7 @@ class Road:
     edge_info: tuple[tuple[str, int, float], ...] = ()  # every edge: (id, lanes, length m)
     links: tuple[tuple[str, str, float], ...] = ()  # (from, to, junction lane length m)
     demand: bool = False  # the route files insert vehicles of their own (DEMAND_TAGS)
+    clocked: bool = False  # traffic lights or additional files: state that runs with time
 
     def edge_of(self, edge_id: str) -> tuple[int, float] | None:
         """(lanes, length m) of an edge of the network, ``None`` if it has none such."""
@@ -99,6 +102,11 @@ def _input_values(cfg: Path, key: str, source: str) -> list[Path]:
     return files
 
 
+def _has_input(cfg: Path, key: str) -> bool:
+    node = ElementTree.parse(cfg).getroot().find(f"./input/{key}")
+    return node is not None and bool((node.get("value") or "").strip())
+
+
 def read_road(sumocfg: str | os.PathLike, source: str, route: str | None = None) -> Road:
     """The :class:`Road` of a SUMO configuration, along ``route`` (edge ids separated by
     spaces: the scenario's own) or else the route ``road`` of its route files; any missing or
@@ -149,7 +157,8 @@ def _read_road(cfg_path: str, _mtime_ns: int, route: str | None = None) -> Road:
             links.append((e.getID(), nxt.getID(), net.getLane(via).getLength() if via else 0.0))
     road = Road(edge=edges[0], length=0.0, lane_widths=(), net_file=str(net_file),
                 route_files=tuple(str(f) for f in route_files), edges=tuple(edges),
-                edge_info=tuple(info), links=tuple(links), demand=demand)
+                edge_info=tuple(info), links=tuple(links), demand=demand,
+                clocked=bool(net.getTrafficLights()) or _has_input(cfg, "additional-files"))
     route_length = road.path_length(edges, f"route {ROUTE_ID if route is None else route!r}")
     if isinstance(route_length, str):
         raise ConfigError(cfg_path, key, route_length)

@@ -219,8 +219,8 @@ class _SharedSimulation:
     episode that needs nothing of a fresh start -- no SUMO outputs or extra options, no
     SUMO-generated traffic (a scenario's ``traffic``, or vehicles, trips, flows or persons in
     the configuration's own route files: :data:`warnsim.network.DEMAND_TAGS`; they would be
-    inserted in the first episode only), no GUI -- therefore runs in the simulation the
-    previous episode
+    inserted in the first episode only), no traffic lights or additional files (their state
+    runs with SUMO's clock), no GUI -- therefore runs in the simulation the previous episode
     left: SUMO is started once per backend, network, options and vehicle types (the key),
     with ``--insertion-checks none`` and a route file of the vehicle types and routes only;
     each episode adds its vehicles with ``vehicle.add`` (the route file's attributes,
@@ -407,7 +407,8 @@ class SumoWorld:
         self.collisions: list[tuple[str, str, str]] = []
         road = read_road(scenario.sumocfg_path, str(scenario.sumocfg_path), scenario.route)
         self.reusing = (reuse and not gui and not self.extra_args
-                        and not scenario.traffic.active and not road.demand)
+                        and not scenario.traffic.active and not road.demand
+                        and not road.clocked)
         """Whether this episode runs in the process's :class:`_SharedSimulation` (kept
         running between episodes) rather than in a SUMO started for it alone."""
 
