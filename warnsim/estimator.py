@@ -85,11 +85,12 @@ class BeliefFilter:
         """Eq. 7 for one simulation step, on the scene at the start of that step."""
         if not math.isfinite(a_obs):
             raise ValueError(f"observed acceleration must be finite, got {a_obs!r}")
-        with np.errstate(divide="ignore"):
-            logw = np.log(self.belief) + self.log_likelihood(v, gap, v_lead, a_obs, a_lead,
-                                                             a_prev)
-        top = np.max(logw)
-        if not np.isfinite(top):
+        ll = self.log_likelihood(v, gap, v_lead, a_obs, a_lead, a_prev)
+        with np.errstate(divide="ignore"):  # modes of zero belief: log 0 = -inf
+            logb = np.log(self.belief)
+        logw = logb + ll
+        top = float(logw.max())
+        if not math.isfinite(top):
             self.belief = self.initial.copy()
             self.n_fallbacks += 1
             return
