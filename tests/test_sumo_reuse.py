@@ -4,6 +4,7 @@ network, and a clean fresh start wherever it cannot serve."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import libsumo
@@ -127,7 +128,8 @@ def test_a_changed_network_file_restarts_the_shared_simulation(tmp_path: Path) -
     run_episode(sc, CFG, make_method("none"), seed=0)
     assert sumo_world._SharedSimulation.current is first
     net = Path(path).parent / "road.net.xml"
-    net.write_text(net.read_text())  # a new modification time
+    mtime = net.stat().st_mtime_ns + 10**9
+    os.utime(net, ns=(mtime, mtime))  # a new modification time (as an edit gives it)
     run_episode(sc, CFG, make_method("none"), seed=0)
     assert sumo_world._SharedSimulation.current is not first
 
