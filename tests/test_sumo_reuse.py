@@ -199,3 +199,24 @@ def test_traffic_lights_or_additional_files_get_a_fresh_sumo() -> None:
     assert sumo_world._SharedSimulation.current is None
     assert r.summary == run_episode(load_scenario(PAPER["hard_brake"]).with_gap(13.5), CFG,
                                     make_method("none"), seed=2).summary
+
+
+def test_the_reason_for_a_fresh_sumo_is_said() -> None:
+    """``fresh_reason`` names why; a sweep says it once per scenario that starts SUMO per
+    episode (the motorway's flows), and nothing for the others."""
+    import io
+
+    from warnsim.experiment import load_experiment
+    from warnsim.sumo_world import fresh_reason
+    from warnsim.sweep import _say_fresh_starts
+
+    hard = load_scenario(PAPER["hard_brake"])
+    assert fresh_reason(hard) is None
+    assert "traffic" in fresh_reason(load_scenario(SC / "motorway" / "scenario.yaml"))
+    assert "options" in fresh_reason(hard, ["--device.ssm.explicit", "ego"])
+    assert "GUI" in fresh_reason(hard, gui=True)
+    assert "reuse_sumo=False" in fresh_reason(hard, reuse=False)
+    out = io.StringIO()
+    _say_fresh_starts(load_experiment(ROOT / "runners" / "networks.yaml"), out)
+    lines = out.getvalue().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("sweep: motorway: SUMO is started for every")

@@ -346,6 +346,28 @@ def _launch_traci(args: list[str], source: str, gui: bool = False, gui_delay_ms:
     return conn, proc
 
 
+def fresh_reason(scenario: Scenario, extra_args: Sequence[str] = (), gui: bool = False,
+                 reuse: bool = True) -> str | None:
+    """Why an episode of ``scenario`` needs a SUMO started for it alone, in words (``None``:
+    it runs in the process's shared simulation, :class:`_SharedSimulation`)."""
+    road = read_road(scenario.sumocfg_path, str(scenario.sumocfg_path), scenario.route)
+    if not reuse:
+        return "asked for (reuse_sumo=False)"
+    if gui:
+        return "the GUI"
+    if extra_args:
+        return "SUMO outputs or extra SUMO options"
+    if scenario.traffic.active:
+        return "SUMO's own traffic (traffic.flows or traffic.route_files) draws from its seed"
+    if road.demand:
+        return (f"the route files of {scenario.sumocfg} insert vehicles of their own "
+                "(they would be in the first episode only)")
+    if road.clocked:
+        return (f"the network of {scenario.sumocfg} has traffic lights or it loads additional "
+                "files (their state runs with SUMO's clock)")
+    return None
+
+
 _release_registered = False
 
 
@@ -405,10 +427,9 @@ class SumoWorld:
         self.k = 0
         self.started = False
         self.collisions: list[tuple[str, str, str]] = []
-        road = read_road(scenario.sumocfg_path, str(scenario.sumocfg_path), scenario.route)
-        self.reusing = (reuse and not gui and not self.extra_args
-                        and not scenario.traffic.active and not road.demand
-                        and not road.clocked)
+        self.fresh_reason = fresh_reason(scenario, self.extra_args, gui, reuse)
+        """Why this episode gets a SUMO of its own (``None``: it runs in the shared one)."""
+        self.reusing = self.fresh_reason is None
         """Whether this episode runs in the process's :class:`_SharedSimulation` (kept
         running between episodes) rather than in a SUMO started for it alone."""
 
@@ -695,4 +716,4 @@ class SumoWorld:
 
 
 __all__ = ["BACKENDS", "DANGEROUS", "EGO", "SUMO_OUTPUTS", "SumoError", "SumoWorld",
-           "release_shared", "sumo_binary", "sumo_output_args"]
+           "fresh_reason", "release_shared", "sumo_binary", "sumo_output_args"]

@@ -365,6 +365,7 @@ def sweep(exp: Experiment, out: str | os.PathLike, *, workers: int | None = None
     for f in parts.glob("*.failures.csv"):  # failed episodes are tried again
         f.unlink()
     stream = progress if progress is not None else sys.stderr
+    _say_fresh_starts(exp, stream)
     bar = Progress(len(specs), len(specs) - len(todo), stream)
     columns = episode_columns(exp)
     state = {"done": len(specs) - len(todo), "failed": 0, "chunk": 0}
@@ -405,6 +406,20 @@ def sweep(exp: Experiment, out: str | os.PathLike, *, workers: int | None = None
         bar.update(state["done"], n_failed, final=True)
     return {"episodes": len(specs), "written": n_rows, "failed": n_failed,
             "interrupted": interrupted}
+
+
+def _say_fresh_starts(exp: Experiment, stream: TextIO) -> None:
+    """One line per scenario whose episodes each start a SUMO of their own (slower: the
+    reason, from :func:`~warnsim.sumo_world.fresh_reason`)."""
+    from warnsim.experiment import scenario_name
+    from warnsim.scenario import load_scenario
+    from warnsim.sumo_world import fresh_reason
+
+    for path in dict.fromkeys(exp.scenarios):
+        reason = fresh_reason(load_scenario(path))
+        if reason is not None:
+            stream.write(f"sweep: {scenario_name(path)}: SUMO is started for every episode "
+                         f"({reason})\n")
 
 
 def _read_fingerprint(path: Path) -> dict[str, str]:
