@@ -86,25 +86,28 @@ class Road:
         return (self.net_file, *self.route_files)
 
 
-def _input_values(cfg: Path, key: str, source: str) -> list[Path]:
+def _parse_config(cfg: Path, source: str) -> ElementTree.Element:
     try:
-        root = ElementTree.parse(cfg).getroot()
+        return ElementTree.parse(cfg).getroot()
     except (ElementTree.ParseError, OSError) as exc:
         raise ConfigError(source, "sumocfg", f"{cfg} is not a valid SUMO configuration: "
                           f"{exc}") from None
+
+
+def _input_value(root: ElementTree.Element, key: str) -> str:
     node = root.find(f"./input/{key}")
-    if node is None or not (node.get("value") or "").strip():
+    return "" if node is None else (node.get("value") or "").strip()
+
+
+def _input_values(root: ElementTree.Element, cfg: Path, key: str, source: str) -> list[Path]:
+    value = _input_value(root, key)
+    if not value:
         raise ConfigError(source, "sumocfg", f"{cfg} must name input/{key}")
-    files = [cfg.parent / f.strip() for f in (node.get("value") or "").split(",") if f.strip()]
+    files = [cfg.parent / f.strip() for f in value.split(",") if f.strip()]
     for f in files:
         if not f.is_file():
             raise ConfigError(source, "sumocfg", f"{cfg}: {key} {f} not found")
     return files
-
-
-def _has_input(cfg: Path, key: str) -> bool:
-    node = ElementTree.parse(cfg).getroot().find(f"./input/{key}")
-    return node is not None and bool((node.get("value") or "").strip())
 
 
 def read_road(sumocfg: str | os.PathLike, source: str, route: str | None = None) -> Road:
@@ -126,8 +129,9 @@ def _read_road(cfg_path: str, _mtime_ns: int, route: str | None = None) -> Road:
     import sumolib
 
     cfg = Path(cfg_path)
-    net_file = _input_values(cfg, "net-file", cfg_path)[0]
-    route_files = _input_values(cfg, "route-files", cfg_path)
+    config = _parse_config(cfg, cfg_path)
+    net_file = _input_values(config, cfg, "net-file", cfg_path)[0]
+    route_files = _input_values(config, cfg, "route-files", cfg_path)
     edges = route.split() if route is not None else None
     key = "route" if route is not None else "sumocfg"
     demand = False
@@ -158,7 +162,7 @@ def _read_road(cfg_path: str, _mtime_ns: int, route: str | None = None) -> Road:
     road = Road(edge=edges[0], length=0.0, lane_widths=(), net_file=str(net_file),
                 route_files=tuple(str(f) for f in route_files), edges=tuple(edges),
                 edge_info=tuple(info), links=tuple(links), demand=demand,
-                clocked=bool(net.getTrafficLights()) or _has_input(cfg, "additional-files"))
+                clocked=bool(net.getTrafficLights() or _input_value(config, "additional-files")))
     route_length = road.path_length(edges, f"route {ROUTE_ID if route is None else route!r}")
     if isinstance(route_length, str):
         raise ConfigError(cfg_path, key, route_length)

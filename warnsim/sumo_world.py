@@ -61,7 +61,7 @@ from xml.sax.saxutils import quoteattr
 import libsumo
 import numpy as np
 
-from warnsim.network import ROUTE_ID, read_road
+from warnsim.network import ROUTE_ID, Road, read_road
 from warnsim.scenario import MAX_SPEED, Placement, Scenario, VehicleType, placements
 from warnsim.scene import DANGEROUS, EGO, Scene, trigger_view
 from warnsim.script import ScriptRunner
@@ -257,8 +257,7 @@ class _SharedSimulation:
         static = world._routes_xml(init, vehicles=False)
         args = world.args(Path("__VEHICLES__"))
         i = args.index("--seed")
-        road = read_road(world.sc.sumocfg_path, str(world.sc.sumocfg_path), world.sc.route)
-        files = (str(world.sc.sumocfg_path), road.net_file, *road.route_files)
+        files = (str(world.sc.sumocfg_path), *world.road.files)
         key = (world.backend, *args[:i], *args[i + 2:], static,
                *(os.stat(f).st_mtime_ns for f in files))
         shared = cls.current
@@ -347,10 +346,12 @@ def _launch_traci(args: list[str], source: str, gui: bool = False, gui_delay_ms:
 
 
 def fresh_reason(scenario: Scenario, extra_args: Sequence[str] = (), gui: bool = False,
-                 reuse: bool = True) -> str | None:
+                 reuse: bool = True, road: Road | None = None) -> str | None:
     """Why an episode of ``scenario`` needs a SUMO started for it alone, in words (``None``:
-    it runs in the process's shared simulation, :class:`_SharedSimulation`)."""
-    road = read_road(scenario.sumocfg_path, str(scenario.sumocfg_path), scenario.route)
+    it runs in the process's shared simulation, :class:`_SharedSimulation`); ``road``: the
+    scenario's, when the caller has read it."""
+    if road is None:
+        road = read_road(scenario.sumocfg_path, str(scenario.sumocfg_path), scenario.route)
     if not reuse:
         return "asked for (reuse_sumo=False)"
     if gui:
@@ -427,7 +428,9 @@ class SumoWorld:
         self.k = 0
         self.started = False
         self.collisions: list[tuple[str, str, str]] = []
-        self.fresh_reason = fresh_reason(scenario, self.extra_args, gui, reuse)
+        # the sumocfg's own route files define the route; read (and checked) with the scenario
+        self.road = read_road(scenario.sumocfg_path, str(scenario.sumocfg_path), scenario.route)
+        self.fresh_reason = fresh_reason(scenario, self.extra_args, gui, reuse, self.road)
         """Why this episode gets a SUMO of its own (``None``: it runs in the shared one)."""
         self.reusing = self.fresh_reason is None
         """Whether this episode runs in the process's :class:`_SharedSimulation` (kept
@@ -491,9 +494,7 @@ class SumoWorld:
         return path
 
     def args(self, vehicles: Path) -> list[str]:
-        # the sumocfg's own route files define the route; read (and checked) with the scenario
-        road = read_road(self.sc.sumocfg_path, str(self.sc.sumocfg_path), self.sc.route)
-        routes = ",".join([*road.route_files, *self.sc.traffic_files, str(vehicles)])
+        routes = ",".join([*self.road.route_files, *self.sc.traffic_files, str(vehicles)])
         args = ["sumo", "-c", str(self.sc.sumocfg_path), "--route-files", routes,
                 "--step-length", repr(self.dt), "--step-method.ballistic", "true",
                 "--collision.action", "warn", "--collision.mingap-factor", "0",
@@ -509,8 +510,9 @@ class SumoWorld:
         if _open_world is not None and _open_world is not self:
             raise SumoError("one SUMO simulation per process: close the other SumoWorld first")
         init = placements(self.sc)
-        if self.reusing and _SharedSimulation.busy():
-            self.reusing = False  # another world's episode is running in it (TraCI)
+        if self.reusing and _SharedSimulation.busy():  # TraCI: another world's episode
+            self.reusing = False
+            self.fresh_reason = "another world's episode is running in the shared simulation"
         if self.reusing:
             self.api = _SharedSimulation.attach(self, init)
             if self.backend == "libsumo":
@@ -589,7 +591,7 @@ class SumoWorld:
         """The route frame of the ego's route, read from SUMO once per network and route in a
         process (cached: it depends on nothing else)."""
         route = tuple(api.vehicle.getRoute(EGO))
-        net = read_road(self.sc.sumocfg_path, str(self.sc.sumocfg_path), self.sc.route).net_file
+        net = self.road.net_file
         key = (net, os.stat(net).st_mtime_ns, route)
         frame = _FRAMES.get(key)
         if frame is None:
