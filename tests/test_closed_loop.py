@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -223,3 +224,24 @@ def test_belief_fallbacks_are_counted_in_episodes_csv(scenarios) -> None:
                      d_gap=13.5)
     assert ok.summary["belief_fallbacks"] == 0
 
+
+
+def test_the_compiled_leader_search_is_the_in_path_masks() -> None:
+    """``Scene.leader`` (one compiled loop) names the vehicle ``Scene.in_path`` and the
+    gaps give: the nearest in the path, the first of equal gaps, none when it is free."""
+    from scenes import random_scene
+
+    rng = np.random.default_rng(8)
+    for _ in range(300):
+        scene, _, _ = random_scene(rng)
+        if rng.random() < 0.3:  # ties and a free path
+            scene = dataclasses.replace(scene, s=np.full(3, scene.s[0]))
+        if rng.random() < 0.1:
+            scene = dataclasses.replace(scene, y=scene.y + 10.0)
+        mask = scene.in_path()
+        i, gap, v_lead = scene.leader()
+        if not mask.any():
+            assert (i, gap) == (-1, math.inf) and math.isnan(v_lead)
+            continue
+        gaps = np.where(mask, scene.s - scene.length - scene.ego_s, np.inf)
+        assert i == int(np.argmin(gaps)) and gap == gaps[i] and v_lead == scene.v[i]

@@ -49,7 +49,6 @@ class BeliefFilter:
         self._expire_to = targets if len(set(targets.tolist())) == len(targets) else None
         eps = float(outlier_weight)
         self._log_norm = float(np.log(sigma))  # gaussian_loglik's, once
-        self._behaviour = self.space.behaviour
         self._log_keep = math.log1p(-eps)
         self._log_outlier = (math.log(eps) - math.log(model.accel_max + model.decel_max)
                              if eps > 0 else -math.inf)
@@ -78,7 +77,7 @@ class BeliefFilter:
         for m in means3:
             z = (a_obs - m) / sigma
             gauss.append(-0.5 * z * z - norm - LOG_SQRT_2PI + keep)
-        return np.logaddexp(np.array(gauss), self._log_outlier)[self._behaviour]
+        return np.logaddexp(np.array(gauss), self._log_outlier)[self.space.behaviour]
 
     def correct(self, v: float, gap: float, v_lead: float, a_obs: float, a_lead: float = 0.0,
                 a_prev: float | None = None) -> None:

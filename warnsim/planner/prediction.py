@@ -215,8 +215,8 @@ class Oracle(Predictor):
                 vt, v0 = self._types[vid]
                 vtype[j] = (vt.tau, vt.min_gap, vt.accel, vt.decel, vt.delta,
                             vt.emergency_decel, v0, 1.0)
-        width = max((len(r) for r in scripts), default=1)
-        man = np.zeros((len(scripts), max(width, 1), len(oracle_kernel.MAN_FIELDS)))
+        width = max([1, *(len(r) for r in scripts)])  # a script may have no manoeuvre
+        man = np.zeros((len(scripts), width, len(oracle_kernel.MAN_FIELDS)))
         for r, rows in enumerate(scripts):
             man[r, :len(rows)] = rows
         n_man = np.array([len(r) for r in scripts], dtype=np.int64)
