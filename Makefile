@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 
 .PHONY: setup run test lint protocols paper-causal robustness networks perception \
-	perception-degraded driver-monitoring aeb-layer aeb-layer-paper
+	perception-degraded driver-monitoring aeb-layer aeb-layer-paper robustness-tight
 
 setup: $(VENV)/.installed
 
@@ -23,14 +23,15 @@ run: setup
 # The further committed runs, each `make NAME` = runners/NAME.yaml swept into results/NAME/
 # and reported (a dash in the target is an underscore in the file names): protocols (the test
 # protocols with ideal and production sensors, 56 700 episodes), paper-causal (the paper's experiment with the causal
-# predictor), robustness (model mismatch, 28 800), networks (the curved road, the merge, the
+# predictor), robustness (model mismatch, 86 400), robustness-tight (the tight family against
+# the literature population, the learned driver and the risk bound on and off, 5 760), networks (the curved road, the merge, the
 # motorway with SUMO's traffic, 1 800), perception and perception-degraded (the test protocols
 # with ideal, production and degraded sensors, the driver-monitoring camera off and on:
 # 8 400 + 4 200) and driver-monitoring (the test protocols with the defaults, an attentive and
 # an inattentive driver, the camera off and on: 8 400), aeb-layer and aeb-layer-paper (the
 # protocols with the tight family, and the paper's scenes, the independent AEB layer off and
-# on: 5 400 + 3 000).
-protocols paper-causal robustness networks perception perception-degraded driver-monitoring aeb-layer aeb-layer-paper: setup
+# on with the cost-only rule and the risk bound: 10 800 + 6 000).
+protocols paper-causal robustness networks perception perception-degraded driver-monitoring aeb-layer aeb-layer-paper robustness-tight: setup
 	$(BIN)/warnsim sweep runners/$(subst -,_,$@).yaml --out results/$(subst -,_,$@) --resume
 	$(BIN)/warnsim report results/$(subst -,_,$@)
 

@@ -19,3 +19,5 @@ method_set:
   pomdp_delay: {planner.takeover_cost: -1.0e+4, planner.discount: 1.0, planner.horizon: 16}
 grid:
   aeb.independent: [false, true]
+  # the paper's cost-only decision rule, and warnsim's default risk bound
+  planner.max_collision_risk: [null, 1.0e-4]

@@ -11,6 +11,9 @@ methods: [pomdp, rule_reissue]
 # warnsim's defaults (the causal predictor, the production sensors) so that they compare
 # across commits
 set:
+  # the paper's cost-only decision rule, as this run was measured (warnsim's default adds the
+  # risk bound planner.max_collision_risk: results/aeb_layer, results/robustness_tight)
+  planner.max_collision_risk: null
   # the warning system alone (warnsim's default adds the independent AEB layer)
   aeb.independent: false
   planner.predictor: oracle

@@ -25,6 +25,9 @@ set:
   # bound: no car has it) and exact perception
   planner.predictor: oracle
   sensors.preset: ideal
+  # the paper's cost-only decision rule (warnsim's default also bounds each decision's
+  # collision probability: planner.max_collision_risk)
+  planner.max_collision_risk: null
 # pomdp_delay's own planner settings (README, "The paper's experiment"): it values a
 # take-over at -1e4 instead of the paper's -1e8 (below that, residual blind probabilities
 # drive repeated alarms that startle attentive drivers into reflex brakes), and plans over

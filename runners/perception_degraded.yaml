@@ -15,6 +15,9 @@ scenarios:
   - ../sumo_scenarios/protocols/nuisance.yaml
 methods: [none, pomdp, pomdp_delay, ttc, rule]
 set:
+  # the paper's cost-only decision rule, as this run was measured (warnsim's default adds the
+  # risk bound planner.max_collision_risk: results/aeb_layer, results/robustness_tight)
+  planner.max_collision_risk: null
   # the warning system alone (warnsim's default adds the independent AEB layer)
   aeb.independent: false
   estimator.initial_belief: {blind: 0.99, safe: 0.01}

@@ -3,8 +3,13 @@
 # the paper's; on top, the drivers depart further from any belief: a share who never respond
 # to text, voice or alarm, and slower, more spread reactions (a secondary task slows an
 # auditory warning's response by 148-221 ms, Mohebbi, Gray & Tan 2009; a surprise reaction is
-# ~1.5 s, Green 2000). The take-over is warnsim's default, the AEB. The paper's scenarios at
-# the two gaps a driver can still save; 100 drivers per cell, the same drivers in every cell.
+# ~1.5 s, Green 2000), and every driver braking at 0.50 g or at its own
+# (0.50 g, SD 0.27 g: Belkadi & Campbell 2017). The planners decide as warnsim's defaults do:
+# an estimator that learns this driver's braking where the believed population spreads it
+# (the literature preset; estimator.brake_decel_points) and the risk bound
+# (planner.max_collision_risk). The take-over is warnsim's default, the AEB. The paper's
+# scenarios at its three gaps (8.5 m: the tight one); 100 drivers per cell, the same drivers
+# in every cell.
 name: robustness
 description: planners whose model of the driver is wrong, against the literature population
 seed: 2028
@@ -12,7 +17,7 @@ seeds: 100
 scenarios:
   - ../sumo_scenarios/hard_brake/scenario.yaml
   - ../sumo_scenarios/cut_in/scenario.yaml
-gaps: [13.5, 18.5]
+gaps: [8.5, 13.5, 18.5]
 methods: [none, mdp, pomdp, pomdp_delay, ttc, rule]
 set:
   # the warning system alone (warnsim's default adds the independent AEB layer)
@@ -33,3 +38,7 @@ grid:
     - {dist: normal, mean: 0.9, std: 0.15, low: 0.5, high: 1.5}
     - {dist: lognormal, median: 1.4, sigma: 0.35, low: 0.6, high: 4.0}
   truth.driver.non_responder_share: [0.0, 0.15, 0.3]
+  # the simulated drivers' brake strength: every one at the mean, or each its own
+  truth.driver.brake_decel:
+    - 4.9
+    - {dist: normal, mean: 4.9, std: 2.65, low: 2.0, high: 9.0}

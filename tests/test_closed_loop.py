@@ -223,9 +223,12 @@ def test_simulation_is_closed_on_every_path(scenarios) -> None:
 
 def test_belief_fallbacks_are_counted_in_episodes_csv(scenarios) -> None:
     """A likelihood so sharp that every mode's underflows, with no outlier density: every
-    correction falls back to the initial belief, and episodes.csv says how often."""
+    correction falls back to the initial belief, and episodes.csv says how often (the
+    cost-only rule: with the risk bound the blind-looking belief takes over, and while the AEB
+    brakes there is no correction to count)."""
     cfg = load_config(overrides={"driver.likelihood_sigma": 1e-200,
-                                 "estimator.outlier_weight": 0.0})
+                                 "estimator.outlier_weight": 0.0,
+                                 "planner.max_collision_risk": None})
     r = run_episode(scenarios["hard_brake"], cfg, make_method("pomdp"), seed=0, d_gap=13.5)
     steps = len(r.steps)
     assert r.summary["belief_fallbacks"] == steps > 0

@@ -344,3 +344,27 @@ def test_the_committed_results_still_report_unchanged(tmp_path: Path) -> None:
         for f in ("summary.csv", "summary.md", "robustness.csv", "robustness.md"):
             if (ROOT / "results" / name / f).exists():
                 assert (d / f).read_bytes() == (ROOT / "results" / name / f).read_bytes(), f
+
+
+def test_a_null_grid_value_is_a_grid_point_of_its_own() -> None:
+    """A grid's ``null`` (e.g. ``planner.max_collision_risk: [null, 1e-4]``) is written
+    ``None`` and read back NaN: the reports match it to itself and label it ``null``."""
+    import pandas as pd
+
+    from warnsim.protocols import _same
+    from warnsim.report import _grid_rows, same
+    from warnsim.robustness import label
+
+    col = pd.Series([float("nan"), 1e-4, float("nan")])
+    assert same(col, float("nan")).tolist() == [True, False, True]
+    assert same(col, 1e-4).tolist() == [False, True, False]
+    assert _same((("planner.max_collision_risk", None),),
+                 (("planner.max_collision_risk", float("nan")),))
+    assert not _same((("planner.max_collision_risk", None),),
+                     (("planner.max_collision_risk", 1e-4),))
+    assert label(float("nan")) == label(None) == "null" and label(1e-4) == "0.0001"
+    summary = pd.DataFrame({"planner.max_collision_risk": [float("nan"), 1e-4, float("nan")],
+                            "method": ["a", "a", "b"]})
+    rows, _ = _grid_rows(summary, ["planner.max_collision_risk"])
+    assert [(lab, len(block)) for lab, block in rows] == [
+        ("planner.max_collision_risk = null", 2), ("planner.max_collision_risk = 0.0001", 1)]

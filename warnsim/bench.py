@@ -160,10 +160,13 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
 
 
 PAPER_SETTINGS = {"planner.predictor": "oracle", "sensors.preset": "ideal",
-                  "aeb.independent": False}
+                  "aeb.independent": False, "planner.max_collision_risk": None}
 """The settings the planner benchmark's figures were first measured with (the script-reading
-oracle, exact perception, no independent AEB layer): kept so that they compare across
-commits."""
+oracle, exact perception, no independent AEB layer, the cost-only rule): kept so that they
+compare across commits."""
+LEARNED_SETTINGS = {"driver.preset": "literature"}
+"""warnsim's defaults (the causal predictor, the production sensors, the risk bound) with the
+literature population, whose spread BRAKE deceleration the estimator learns."""
 
 
 def planner_scene(t_probe: float = 1.0, d_gap: float = 13.5,
@@ -212,7 +215,9 @@ def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
     one) decide on the exact scene (:data:`PAPER_SETTINGS`: figures comparable across
     commits); ``*_causal_production`` decide with warnsim's defaults, the causal predictor on
     the scene the production sensors perceived in the same episode (its own episode: the
-    belief differs a little, as the estimator sees the perceived lead)."""
+    belief differs a little, as the estimator sees the perceived lead); ``*_learned_risk``
+    with :data:`LEARNED_SETTINGS`: the belief joint with this driver's BRAKE deceleration and
+    the risk bound."""
     import dataclasses
     import importlib.util
 
@@ -231,18 +236,24 @@ def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
     perceived = (p_obs, p_belief, p_scenes)
     out["production_lead_seen"] = p_obs.leader_index >= 0
     out["production_gap_error_m"] = p_obs.gap - obs.gap  # perceived minus exact, same driver
+    l_obs, l_belief, l_ctx, l_scenes = planner_scene(overrides=LEARNED_SETTINGS)
+    learned = (l_obs, l_belief, l_scenes)
+    out["learned_decel_points"] = int(
+        (l_belief.decel_weights >= l_ctx.cfg.planner.belief_floor).sum())
     for name, label, c, (o, b, seen) in (
             ("mdp", "mdp", ctx, exact), ("pomdp", "pomdp", ctx, exact),
             ("pomdp_delay", "pomdp_delay", ctx, exact),
             ("pomdp", "pomdp_causal", causal_ctx, exact),
             ("pomdp_delay", "pomdp_delay_causal", causal_ctx, exact),
             ("pomdp", "pomdp_causal_production", p_ctx, perceived),
-            ("pomdp_delay", "pomdp_delay_causal_production", p_ctx, perceived)):
+            ("pomdp_delay", "pomdp_delay_causal_production", p_ctx, perceived),
+            ("pomdp", "pomdp_learned_risk", l_ctx, learned),
+            ("pomdp_delay", "pomdp_delay_learned_risk", l_ctx, learned)):
         method = make_method(name)
         method.reset(c)
         for scene in seen:  # the causal predictor's sensor stream up to the decision
             method.observe(scene)
-        if "causal" in label:
+        if "causal" in label or "learned" in label:
             out[f"{label}_worlds"] = len(method.predictor.worlds(  # type: ignore[attr-defined]
                 o.scene, o.t, method.search.n_steps, method.search.dt))  # type: ignore[attr-defined]
         for _ in range(warmup):
@@ -379,7 +390,9 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                 "pomdp_causal_p99_ms", "pomdp_delay_causal_p50_ms",
                 "pomdp_delay_causal_p99_ms", "pomdp_causal_production_p50_ms",
                 "pomdp_causal_production_p99_ms", "pomdp_delay_causal_production_p50_ms",
-                "pomdp_delay_causal_production_p99_ms", "speedup_vs_reference",
+                "pomdp_delay_causal_production_p99_ms", "pomdp_learned_risk_p50_ms",
+                "pomdp_learned_risk_p99_ms", "pomdp_delay_learned_risk_p50_ms",
+                "pomdp_delay_learned_risk_p99_ms", "speedup_vs_reference",
                 "oracle_predict_p50_ms", "reference_oracle_p50_ms")
         if as_json:
             print(json.dumps({k: res[k] for k in keys}))
@@ -389,9 +402,12 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                   f"{res['belief_modes_above_floor']} modes above the belief floor")
             print("  the exact scene (the oracle; *_causal: the causal predictor); "
                   "*_production: warnsim's defaults, the causal predictor on the production "
-                  "sensors' scene")
+                  "sensors' scene; *_learned_risk: the defaults with the literature "
+                  f"population, the belief over this driver's braking "
+                  f"({res['learned_decel_points']} deceleration points kept) and the risk bound")
             for name in ("mdp", "pomdp", "pomdp_delay", "pomdp_causal", "pomdp_delay_causal",
-                         "pomdp_causal_production", "pomdp_delay_causal_production"):
+                         "pomdp_causal_production", "pomdp_delay_causal_production",
+                         "pomdp_learned_risk", "pomdp_delay_learned_risk"):
                 worlds = (f", {res[name + '_worlds']} predicted worlds"
                           if name + "_worlds" in res else "")
                 print(f"  {name:29s} p50 {res[name + '_p50_ms']:.3f} ms  p99 "

@@ -51,6 +51,16 @@ reaction times are 0.7-2 s (README, "Defaults and their sources")."""
 MAX_DELAY_LAG = 6
 """``pomdp_delay`` needs ``floor(T_D / planner.dt) <= 6`` for the nominal ``T_D``: its
 dynamic program has ``5 ** floor(T_D / dt)`` states (6: about 45 ms a decision, 7: 4x that)."""
+MAX_BRAKE_DECEL_POINTS = 25
+"""Largest ``estimator.brake_decel_points``: a decision's cost grows with the points the
+posterior keeps above ``planner.belief_floor``."""
+DEFAULT_MAX_COLLISION_RISK = 1e-4
+"""``planner.max_collision_risk``'s default: the paper's take-over cost over its collision
+penalty (``1e8 / 1e12``). The cost-only rule prefers a warning ``w`` to a take-over while
+``penalty * (P_w - P_takeover) < |cost_takeover|`` (the comfort terms are some 1e4 at most),
+i.e. it accepts up to 1e-4 more collision probability to spare one take-over; the bound
+keeps that figure but makes it absolute: no warning whose own collision probability exceeds
+it, however the take-over fares."""
 
 
 _CONTROL = re.compile(r"[\x00-\x1f\x7f]")
@@ -150,7 +160,23 @@ class Population:
             return p["value"]
         if self.dist == "uniform":
             return float(rng.uniform(p["low"], p["high"]))
-        u = float(rng.uniform())
+        return self.quantile(float(rng.uniform()))
+
+    def grid(self, n: int) -> tuple[float, ...]:
+        """``n`` support points of equal probability: the quantiles at the midpoints of ``n``
+        equal-probability bins (one point for a fixed value; distinct points only)."""
+        if self.dist == "fixed":
+            return (self["value"],)
+        points = [self.quantile((i + 0.5) / n) for i in range(n)]
+        return tuple(sorted(set(points)))
+
+    def quantile(self, u: float) -> float:
+        """The value of cumulative probability ``u`` in [0, 1] (the inverse CDF)."""
+        p = dict(self.params)
+        if self.dist == "fixed":
+            return p["value"]
+        if self.dist == "uniform":
+            return p["low"] + u * (p["high"] - p["low"])
         if self.dist == "normal":
             mu, sigma, lo, hi = p["mean"], p["std"], p["low"], p["high"]
         else:  # lognormal: a truncated normal in log space
@@ -472,8 +498,11 @@ class DriverParams:
                                 "acceleration (releasing is free); null: no limit (the paper)",
                                 lo=0.0, lo_open=True)
     brake_decel: Population | None = _f(None, "per-driver magnitude of BRAKE's deceleration, "
-                                        "m/s^2, drawn once per driver (ground truth only; the "
-                                        "models use a_decelerate); null: -a_decelerate")
+                                        "m/s^2, drawn once per driver; where it spreads, the "
+                                        "estimator's prior over this driver's "
+                                        "(estimator.brake_decel_points); the models' BRAKE is "
+                                        "a_decelerate otherwise; null: -a_decelerate for every "
+                                        "driver")
     non_responder_share: float = _f(0.0, "share of drivers who never respond to text, voice or "
                                     "alarm (drawn once per driver); the models mix it into "
                                     "every warning's transition", lo=0.0, hi=1.0)
@@ -523,6 +552,12 @@ class EstimatorParams:
                                      "mode's likelihood, so an action no mode explains leaves "
                                      "the belief unchanged instead of collapsing it", lo=0.0,
                                hi=1.0, hi_open=True)
+    brake_decel_points: int = _f(7, "support points of the estimator's belief over this "
+                                 "driver's BRAKE deceleration when driver.brake_decel spreads "
+                                 "it (equal-probability bins of that population, the prior); "
+                                 "the belief is joint with the mode and the planners plan "
+                                 "with it; 1: BRAKE is driver.a_decelerate (the paper's)",
+                                 lo=1, hi=MAX_BRAKE_DECEL_POINTS)
 
 
 @dataclass(frozen=True)
@@ -541,6 +576,14 @@ class PlannerParams:
     belief_floor: float = _f(0.03, "POMDP plans only for modes with at least this belief (the "
                                    "design's 1e-3 makes it chase twice-ignored alarms: README)",
                              lo=0.0, hi=1.0)
+    max_collision_risk: float | None = _f(
+        DEFAULT_MAX_COLLISION_RISK, "the searchers choose only among warnings whose "
+        "collision probability in their model (over the driver's mode and BRAKE deceleration "
+        "and the predicted worlds) is at most this, and take over when none is; null: the "
+        "paper's cost-only rule. Default: |reward.warning_cost.takeover| / "
+        "planner.collision_penalty at the defaults (1e8 / 1e12), the risk at which the "
+        "paper's costs trade a collision against a take-over (README, \"Risk bound\")",
+        lo=0.0, hi=1.0)
     predictor: Predictor = _f(Predictor.causal, "prediction model g of the other vehicles: "
                               "causal (from the perceived scene alone), constant_velocity, or "
                               "oracle (reads the scenario's script, which no car has: an upper "

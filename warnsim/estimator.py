@@ -15,11 +15,21 @@ With ``driver_monitoring.enabled`` the correction also multiplies in the likelih
 driver-monitoring camera's reading (:func:`warnsim.dms.reading_log_likelihood`): ``eyes``
 True (on road) or False (off road); ``None`` (a dropout, or no camera) is no evidence. The
 camera and the acceleration are taken as independent given the mode.
+
+**This driver's braking** (beyond the paper). When the model's population spreads the
+BRAKE deceleration (``driver.brake_decel``), the belief is joint over the mode and that
+deceleration on ``estimator.brake_decel_points`` support points (equal-probability bins of
+the population: the prior). The deceleration is constant per driver, so a warning and a
+clock step move the mode alone, and a correction weighs each point by how well its BRAKE
+mean explains the action: after a few tenths of a second of braking the marginal over the
+points sits on the driver's own (``tests/test_learned_driver.py``). With one point the filter
+is the paper's, operation for operation.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -32,11 +42,19 @@ from warnsim.warning import WarningLevel
 
 
 class BeliefFilter:
-    """Belief over the modes of ``transition.space`` (nominal ``T_D``/``T_R``)."""
+    """Belief over the modes of ``transition.space`` (nominal ``T_D``/``T_R``), joint with
+    this driver's BRAKE deceleration when ``brake_decels`` (magnitudes, m/s^2: the prior's
+    support points, equally likely) has more than one point.
+
+    :attr:`belief` is the mode marginal and :attr:`decel_weights` the deceleration marginal;
+    :attr:`joint` ``(K, n)`` the joint (``None`` with one point); :attr:`brake_grid` the BRAKE
+    acceleration of each point (``model.a_decelerate`` when there is one).
+    """
 
     def __init__(self, model: DriverModel, transition: TransitionModel, sigma: float,
                  initial: dict[str, float], outlier_weight: float = 0.0,
-                 monitor: np.ndarray | None = None) -> None:
+                 monitor: np.ndarray | None = None,
+                 brake_decels: Sequence[float] = ()) -> None:
         self.model = model
         self.transition = transition
         self.space: ModeSpace = transition.space
@@ -47,8 +65,17 @@ class BeliefFilter:
         if not math.isclose(self.initial.sum(), 1.0, abs_tol=1e-9):
             raise ValueError("initial belief must sum to 1")
         self.belief = self.initial.copy()
+        grid = sorted({float(d) for d in brake_decels})
+        self.brake_grid = (np.array([-d for d in grid]) if len(grid) > 1
+                           else np.array([model.a_decelerate]))
+        k = len(self.brake_grid)
+        self.decel_prior = np.full(k, 1.0 / k)
+        self.decel_weights = self.decel_prior.copy()
+        self.joint: np.ndarray | None = (np.outer(self.decel_prior, self.initial) if k > 1
+                                         else None)
         self.monitor = monitor  # (2, n) log P(off | mode), log P(on | mode); None: no camera
         self.just_expired = np.zeros(len(self.space))
+        self.joint_just_expired = np.zeros((k, len(self.space)))
         self.n_fallbacks = 0
         last = [i for i, m in enumerate(self.space.modes)
                 if m.kind is Kind.DELAY and m.before is Kind.BLIND and m.clock == 1]
@@ -68,10 +95,29 @@ class BeliefFilter:
         monitor = reading_log_likelihood(dms, space) if dms.enabled else None
         return cls(model, TransitionModel.cached(cfg.model_transition, space),
                    cfg.driver.likelihood_sigma, {"blind": b.blind, "safe": b.safe},
-                   cfg.estimator.outlier_weight, monitor)
+                   cfg.estimator.outlier_weight, monitor, brake_decel_grid(cfg))
+
+    @property
+    def learns_driver(self) -> bool:
+        """Whether the belief carries this driver's BRAKE deceleration (more than one point)."""
+        return self.joint is not None
+
+    def decel_summary(self) -> tuple[float, float]:
+        """(mean, std) of the belief over this driver's BRAKE deceleration magnitude, m/s^2."""
+        d = -self.brake_grid
+        mean = float(self.decel_weights @ d)
+        return mean, math.sqrt(max(float(self.decel_weights @ (d - mean) ** 2), 0.0))
+
+    def _set_joint(self, joint: np.ndarray) -> None:
+        self.joint = joint
+        self.belief = joint.sum(axis=0)
+        self.decel_weights = joint.sum(axis=1)
 
     def predict(self, warning: WarningLevel) -> None:
-        """Eq. 6: ``b^-(pi) = sum_pi' T(pi', w) b(pi')``."""
+        """Eq. 6: ``b^-(pi) = sum_pi' T(pi', w) b(pi')`` (for every deceleration point)."""
+        if self.joint is not None:
+            self._set_joint(self.transition.predict(self.joint, warning))
+            return
         self.belief = self.transition.predict(self.belief, warning)
 
     def log_likelihood(self, v: float, gap: float, v_lead: float, a_obs: float,
@@ -89,12 +135,31 @@ class BeliefFilter:
             gauss.append(-0.5 * z * z - norm - LOG_SQRT_2PI + keep)
         return np.logaddexp(np.array(gauss), self._log_outlier)[self.space.behaviour]
 
+    def joint_log_likelihood(self, v: float, gap: float, v_lead: float, a_obs: float,
+                             a_lead: float = 0.0, a_prev: float | None = None) -> np.ndarray:
+        """:meth:`log_likelihood` for every deceleration point, ``(K, n)``: only BRAKE's mean
+        differs between the points (each clipped and jerk-limited as the driver model does)."""
+        m = self.model
+        means3 = m.behaviour_means_scalar(v, gap, v_lead, a_lead, a_prev)
+        brake = self.brake_grid.copy()
+        if a_prev is not None and m.jerk_max < math.inf:
+            brake = np.maximum(brake, a_prev - m.jerk_max * m.step_length)
+        brake = np.clip(brake, max(-m.decel_max, -v / m.step_length), m.accel_max)
+        means = np.empty((len(brake), 3))
+        means[:, 0], means[:, 1], means[:, 2] = means3[0], means3[1], brake
+        z = (a_obs - means) / self.sigma
+        gauss = -0.5 * z * z - self._log_norm - LOG_SQRT_2PI + self._log_keep
+        return np.logaddexp(gauss, self._log_outlier)[:, self.space.behaviour]
+
     def correct(self, v: float, gap: float, v_lead: float, a_obs: float, a_lead: float = 0.0,
                 a_prev: float | None = None, eyes: bool | None = None) -> None:
         """Eq. 7 for one simulation step, on the scene at the start of that step; ``eyes``:
         the driver-monitoring reading of the step (``None``: none)."""
         if not math.isfinite(a_obs):
             raise ValueError(f"observed acceleration must be finite, got {a_obs!r}")
+        if self.joint is not None:
+            self._correct_joint(v, gap, v_lead, a_obs, a_lead, a_prev, eyes)
+            return
         ll = self.log_likelihood(v, gap, v_lead, a_obs, a_lead, a_prev)
         if eyes is not None:
             if self.monitor is None:
@@ -112,12 +177,38 @@ class BeliefFilter:
         w = np.exp(logw - top)
         self.belief = w / w.sum()
 
+    def _correct_joint(self, v: float, gap: float, v_lead: float, a_obs: float,
+                       a_lead: float, a_prev: float | None, eyes: bool | None) -> None:
+        ll = self.joint_log_likelihood(v, gap, v_lead, a_obs, a_lead, a_prev)
+        if eyes is not None:
+            if self.monitor is None:
+                raise ValueError("a driver-monitoring reading, but the filter has no camera "
+                                 "model (driver_monitoring.enabled is false)")
+            ll = ll + self.monitor[int(eyes)]
+        with np.errstate(divide="ignore"):
+            logw = np.log(self.joint) + ll
+        top = float(logw.max())
+        if not math.isfinite(top):  # the mode restarts; what was learnt of the driver stays
+            self.n_fallbacks += 1
+            self._set_joint(np.outer(self.decel_weights, self.initial))
+            return
+        w = np.exp(logw - top)
+        self._set_joint(w / w.sum())
+
     def advance(self) -> None:
         """Eq. 8 with the clocks: every BRAKE and DELAY clock runs one step.
 
         :attr:`just_expired` keeps the mass that reached a target from a DELAY(BLIND -> .)
         in this step: a reaction that has begun but that no action has shown yet.
         """
+        if self.joint is not None:
+            je = np.zeros_like(self.joint)
+            np.add.at(je, (slice(None), self.space.advance[self._last_delay]),
+                      self.joint[:, self._last_delay])
+            self.joint_just_expired = je
+            self.just_expired = je.sum(axis=0)
+            self._set_joint(self.space.advance_belief(self.joint))
+            return
         self.just_expired = np.zeros(len(self.space))
         if self._expire_to is not None:  # distinct targets: each gets its one mass
             self.just_expired[self._expire_to] = self.belief[self._last_delay]
@@ -135,10 +226,20 @@ class BeliefFilter:
 
     def system_control(self) -> None:
         """The AEB brakes (the system's own action, not the driver's): nothing to learn from
-        the step; the driver it hands back to is attentive (SAFE)."""
+        the step; the driver it hands back to is attentive (SAFE); what was learnt of the
+        driver's braking stays."""
         self.belief = np.zeros(len(self.space))
         self.belief[self.space.index[SAFE]] = 1.0
         self.just_expired = np.zeros(len(self.space))
+        if self.joint is not None:
+            self._set_joint(np.outer(self.decel_weights, self.belief))
+            self.joint_just_expired = np.zeros_like(self.joint)
+
+    def joint_view(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(joint (K, n), just expired (K, n))``: with one point, the mode belief as one row."""
+        if self.joint is None:
+            return self.belief[None, :], self.just_expired[None, :]
+        return self.joint, self.joint_just_expired
 
     def kind_probabilities(self) -> dict[str, float]:
         """Belief summed per kind: SAFE, BLIND, BRAKE, DELAY."""
@@ -146,3 +247,14 @@ class BeliefFilter:
         for m, p in zip(self.space.modes, self.belief, strict=True):
             out[m.kind.name] = out.get(m.kind.name, 0.0) + float(p)
         return out
+
+
+def brake_decel_grid(cfg: Config) -> tuple[float, ...]:
+    """The support points (m/s^2, magnitudes) of the estimator's belief over this driver's
+    BRAKE deceleration: ``estimator.brake_decel_points`` equal-probability points of the
+    model's ``driver.brake_decel``; empty (BRAKE is ``driver.a_decelerate``) when that is null
+    or one point is asked for."""
+    pop, n = cfg.driver.brake_decel, cfg.estimator.brake_decel_points
+    if pop is None or n <= 1:
+        return ()
+    return pop.grid(n)

@@ -23,6 +23,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 import yaml
 
@@ -148,10 +149,12 @@ def protocol_report(out: Path, episodes: pd.DataFrame, grid_keys: list[str]
 def _same(point: tuple[tuple[str, Any], ...], grid: tuple[tuple[str, Any], ...]) -> bool:
     """Whether the experiment's grid point ``point`` is the one an ``episodes.csv`` row read
     back as ``grid``: compared as the sweep wrote the cell (``outputs.fmt``: a boolean is
-    ``0`` / ``1``, so ``False`` must match a read-back ``0``)."""
+    ``0`` / ``1``, so ``False`` must match a read-back ``0``; a ``null`` is an empty cell,
+    read back as NaN)."""
     from warnsim.outputs import fmt
 
     return all(str(a[1]) == str(b[1]) or fmt(a[1]) == fmt(b[1])
+               or (a[1] is None and pd.isna(b[1]))
                for a, b in zip(point, grid, strict=True))
 
 
@@ -161,14 +164,16 @@ def protocol_markdown(summary: pd.DataFrame, grid_keys: list[str], title: str) -
              "Pass rate over the drivers of each case (passed / counted; collisions that a "
              "take-over at the hazard's onset could not avoid either are excused and not "
              "counted). Below each table: the failures, by reason.", ""]
+    from warnsim.report import point_label, same
+
     points = summary[grid_keys].drop_duplicates().itertuples(index=False) if grid_keys \
         else [()]
     for point in points:
-        mask = pd.Series(True, index=summary.index)
+        mask = np.ones(len(summary), dtype=bool)
         for k, v in zip(grid_keys, point, strict=True):
-            mask &= summary[k] == v
+            mask &= same(summary[k], v)
         block = summary[mask]
-        at = ", ".join(f"{k} = {v}" for k, v in zip(grid_keys, point, strict=True))
+        at = point_label(point, grid_keys)
         for family, fam in block.groupby("family", sort=False):
             methods = list(dict.fromkeys(fam.method))
             parts += [f"## {family}" + (f" ({at})" if at else ""), ""]

@@ -116,7 +116,7 @@ def summarize(episodes: pd.DataFrame, grid_keys: list[str] | None = None) -> pd.
         key_t = key if isinstance(key, tuple) else (key,)
         mask = np.ones(len(df), dtype=bool)
         for c, v in zip(cell, key_t, strict=True):
-            mask &= (df[c] == v).to_numpy()
+            mask &= same(df[c], v)
         sub = df[mask]
         ref = sub[sub.method == best].set_index("seed").reward_traj
         for i in idx:
@@ -142,6 +142,14 @@ def grid_columns(summary: pd.DataFrame) -> list[str]:
     """The grid's keys among a summary's (or an ``episodes.csv``'s) columns: the dotted
     paths (``sweep.episode_columns`` puts one column per grid key there)."""
     return [c for c in summary.columns if "." in c]
+
+
+def same(column: pd.Series, value: Any) -> np.ndarray:
+    """``column == value`` as a boolean array, with a null value (a grid's ``null``: NaN in
+    the CSV) equal to itself."""
+    if pd.isna(value):
+        return column.isna().to_numpy()
+    return (column == value).to_numpy()
 
 
 def point_label(point: Any, grid_keys: list[str] | None = None) -> str:
@@ -298,13 +306,13 @@ def _grid_rows(summary: pd.DataFrame, grid_keys: list[str]
     with its label (``""`` without a grid), and a note when points are left out."""
     if not grid_keys:
         return [("", summary)], ""
-    text = summary[grid_keys].astype(str)
+    text = summary[grid_keys].map(str)  # a null value (NaN) is "nan", equal to itself
     points = list(dict.fromkeys(text.itertuples(index=False, name=None)))
     rows = []
     for point in points[:MAX_GRID_ROWS]:
         mask = np.ones(len(summary), dtype=bool)
         for k, v in zip(grid_keys, point, strict=True):
-            mask &= (text[k] == v).to_numpy()
+            mask &= same(text[k], v)
         rows.append((point_label(summary[mask][grid_keys].iloc[0], grid_keys),
                      summary[mask]))
     note = (f"the first {MAX_GRID_ROWS} of {len(points)} grid points (all in summary.csv)"

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from warnsim.report import Z95
+from warnsim.report import Z95, same
 
 
 def wilson(k: float, n: int) -> tuple[float, float]:
@@ -40,7 +40,11 @@ def _mean_ci(x: pd.Series) -> tuple[float, float, float]:
 
 
 def label(value: object) -> str:
-    """A short text for a grid value (a population mapping as ``normal(0.9, 0.15)``)."""
+    """A short text for a grid value (a population mapping as ``normal(0.9, 0.15)``; a null
+    value, NaN in the CSV, as ``null``)."""
+    if value is None or (isinstance(value, float) and math.isnan(value)) or str(value) in (
+            "nan", "None", "<NA>"):
+        return "null"
     text = str(value)
     try:
         v = ast.literal_eval(text)
@@ -103,8 +107,9 @@ def _short(key: str) -> str:
 
 
 def _figure(table: pd.DataFrame, grid_keys: list[str], path: Path) -> Path:
-    """Collision rate (top) and take-over rate (bottom) against the last ``truth.*`` grid
-    key, one column per combination of the other grid keys, one line per method. A method
+    """Collision rate (top) and take-over rate (bottom) against the last numeric ``truth.*``
+    grid key (the last one, by position, when none is numeric), one column per combination
+    of the other grid keys, one line per method. A method
     that collides in every episode of every cell (``none``) is left out and named."""
     os.environ.setdefault("MPLBACKEND", "Agg")
     import matplotlib
@@ -112,7 +117,10 @@ def _figure(table: pd.DataFrame, grid_keys: list[str], path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    x_key = [k for k in grid_keys if k.startswith("truth.")][-1]
+    truth = [k for k in grid_keys if k.startswith("truth.")]
+    numeric = [k for k in truth if pd.to_numeric(table[k], errors="coerce").notna().all()]
+    x_key = (numeric or truth)[-1]
+    categorical = not numeric
     panel_keys = [k for k in grid_keys if k != x_key]
     panels = list(dict.fromkeys(zip(*(table[k] for k in panel_keys), strict=True))) \
         if panel_keys else [()]
@@ -124,12 +132,13 @@ def _figure(table: pd.DataFrame, grid_keys: list[str], path: Path) -> Path:
     for c, panel in enumerate(panels):
         mask = np.ones(len(shown), dtype=bool)
         for k, v in zip(panel_keys, panel, strict=True):
-            mask &= (shown[k] == v).to_numpy()
+            mask &= same(shown[k], v)
         block = shown[mask]
         for r, (col, name) in enumerate(rows):
             ax = axes[r][c]
             for method, g in block.groupby("method", sort=False):
-                xs = g[x_key].astype(float).to_numpy()
+                xs = (np.arange(len(g)) if categorical
+                      else g[x_key].astype(float).to_numpy())
                 y = g[f"{col}_rate"].to_numpy()
                 err = np.clip(np.vstack([y - g[f"{col}_ci_low"].to_numpy(),
                                          g[f"{col}_ci_high"].to_numpy() - y]), 0.0, None)

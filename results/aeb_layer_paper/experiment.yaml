@@ -75,6 +75,9 @@ grid:
   aeb.independent:
   - false
   - true
+  planner.max_collision_risk:
+  - null
+  - 0.0001
 grid_drivers: same
 method_set:
   pomdp_delay:

@@ -52,6 +52,7 @@ methods:
 - rule
 config: null
 set:
+  planner.max_collision_risk: null
   aeb.independent: false
   planner.predictor: causal
   sensors.preset: production

@@ -69,6 +69,7 @@ methods:
 - rule_reissue
 config: null
 set:
+  planner.max_collision_risk: null
   aeb.independent: false
   estimator.initial_belief:
     blind: 0.99

@@ -226,6 +226,7 @@ set:
   takeover.model: reflex
   planner.predictor: oracle
   sensors.preset: ideal
+  planner.max_collision_risk: null
 grid: {}
 grid_drivers: same
 method_set:

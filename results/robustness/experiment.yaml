@@ -105,6 +105,7 @@ scenarios:
 - ../../sumo_scenarios/hard_brake/scenario.yaml
 - ../../sumo_scenarios/cut_in/scenario.yaml
 gaps:
+- 8.5
 - 13.5
 - 18.5
 methods:
@@ -142,6 +143,13 @@ grid:
   - 0.0
   - 0.15
   - 0.3
+  truth.driver.brake_decel:
+  - 4.9
+  - dist: normal
+    mean: 4.9
+    std: 2.65
+    low: 2.0
+    high: 9.0
 grid_drivers: same
 method_set:
   pomdp_delay:

@@ -42,6 +42,18 @@ def causal_settings(cfg: Config) -> CausalSettings:
                           speed_sigma=c.speed_sigma, floor=cfg.planner.belief_floor)
 
 
+def choose(q: np.ndarray, risk: np.ndarray, bound: float | None) -> WarningLevel:
+    """The decision rule: the warning of highest ``q`` (the first maximum: the less severe
+    warning) among those whose collision probability ``risk`` is at most ``bound``, and a
+    take-over when none is; ``bound`` ``None``: the paper's cost-only rule (highest ``q``)."""
+    if bound is None:
+        return WarningLevel(int(np.argmax(q)))
+    allowed = risk <= bound
+    if not allowed.any():
+        return WarningLevel.takeover
+    return WarningLevel(int(np.argmax(np.where(allowed, q, -np.inf))))
+
+
 def _fmt_roots(labels: list[str], weights: np.ndarray) -> str:
     return ";".join(f"{label}:{w:.6g}" for label, w in zip(labels, weights, strict=True))
 
@@ -70,29 +82,72 @@ class PlannerMethod(WarningMethod):
         return sorted(out, key=lambda wp: -wp[0])
 
     def q_values(self, obs: Observation, belief: BeliefFilter
-                 ) -> tuple[np.ndarray, list[str], np.ndarray, str]:
+                 ) -> tuple[np.ndarray, list[str], np.ndarray, str, np.ndarray]:
         """(Q per warning, root labels, root weights, the most likely root's spine plan in the
-        most likely world). Q is averaged over the predictor's worlds by their weights."""
+        most likely world, the collision probability per warning). Q and the risk are
+        averaged over the predictor's worlds by their weights; with a belief over this
+        driver's BRAKE deceleration, each root mode is planned once per kept point, weighted
+        by the joint belief."""
         roots, weights = self.roots(obs, belief)
+        rows, row_w, brake = self._rows(roots, weights, belief)
         q_sum = np.zeros(len(WARNINGS))
+        risk_sum = np.zeros(len(WARNINGS))
         plan = ""
         for i, (w, pred) in enumerate(self.worlds(obs)):
-            q, seq = self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots,
-                                          obs.scene.ego_a)
-            q_sum += w * (weights @ q / weights.sum())
+            q, seq, risk, _ = self.search.evaluate(obs.scene.ego_s, obs.scene.ego_v, pred,
+                                                   rows, obs.scene.ego_a, brake)
+            q_sum += w * (row_w @ q / row_w.sum())
+            risk_sum += w * (row_w @ risk / row_w.sum())
             if i == 0:
-                plan = " ".join(WARNINGS[j] for j in seq[int(np.argmax(weights))])
-        return q_sum, self._labels(roots), weights, plan
+                plan = " ".join(WARNINGS[j] for j in seq[int(np.argmax(row_w))])
+        return q_sum, self._labels(roots), weights, plan, risk_sum
+
+    def _rows(self, roots: list[int], weights: np.ndarray, belief: BeliefFilter
+              ) -> tuple[list[int], np.ndarray, list[float] | None]:
+        """The root rows to search: ``roots`` as they are (one deceleration: the model's), or
+        each root mode once per deceleration point kept (:meth:`_decel_points`), weighted by
+        its root weight times the point's belief given the mode. Returns (rows' modes, their
+        weights, their BRAKE accelerations or ``None``)."""
+        if not belief.learns_driver:
+            return roots, weights, None
+        keep = self._decel_points(belief)
+        joint, marginal = belief.joint, belief.belief
+        rows: list[int] = []
+        row_w: list[float] = []
+        brake: list[float] = []
+        for i, w in zip(roots, weights, strict=True):
+            given = (joint[keep, i] / marginal[i] if marginal[i] > 0.0  # type: ignore[index]
+                     else belief.decel_weights[keep])
+            if not given.sum() > 0.0:  # the mode's mass lies on points left out
+                given = belief.decel_weights[keep]
+            for k, c in zip(keep, given, strict=True):
+                rows.append(i)
+                row_w.append(float(w * c))
+                brake.append(float(belief.brake_grid[k]))
+        return rows, np.array(row_w), brake
+
+    def _decel_points(self, belief: BeliefFilter) -> np.ndarray:
+        """The deceleration points planned for: those with at least ``planner.belief_floor``
+        of the belief (at least the most likely one)."""
+        keep = np.flatnonzero(belief.decel_weights >= self.cfg.planner.belief_floor)
+        return keep if keep.size else np.array([int(np.argmax(belief.decel_weights))])
 
     def _labels(self, roots: list[int]) -> list[str]:
         return [self.space.modes[r].label for r in roots]
 
     def decide(self, obs: Observation, belief: BeliefFilter) -> WarningLevel:
-        q, labels, weights, plan = self.q_values(obs, belief)
-        chosen = WarningLevel(int(np.argmax(q)))  # first maximum: the less severe warning
+        q, labels, weights, plan, risk = self.q_values(obs, belief)
+        bound = self.cfg.planner.max_collision_risk
+        chosen = choose(q, risk, bound)
         self._log = {"roots": _fmt_roots(labels, weights),
                      **{f"q_{w}": float(v) for w, v in zip(WARNINGS, q, strict=True)},
                      "plan": plan}
+        if bound is not None:  # (pomdp_delay's risk is computed only then)
+            self._log.update({f"risk_{w}": float(v) for w, v in zip(WARNINGS, risk, strict=True)})
+            self._log["bound_binding"] = int(chosen != int(np.argmax(q)))
+        if belief.learns_driver:
+            mean, sd = belief.decel_summary()
+            self._log.update(decel_mean=mean, decel_sd=sd)
         hypotheses = self.predictor.describe()
         if hypotheses:
             self._log["hypotheses"] = hypotheses
@@ -173,41 +228,77 @@ class DelayAwarePOMDP(ApproximatePOMDP):
         self.delay = delay_search(self.search)
 
     def q_values(self, obs: Observation, belief: BeliefFilter
-                 ) -> tuple[np.ndarray, list[str], np.ndarray, str]:
+                 ) -> tuple[np.ndarray, list[str], np.ndarray, str, np.ndarray]:
         worlds = self.worlds(obs)
         out = [self._q_world(obs, belief, pred) for _, pred in worlds]
         if any(o is None for o in out):  # nothing above the floor: the most likely mode
             return super().q_values(obs, belief)
         q = sum(w * o[0] for (w, _), o in zip(worlds, out, strict=True))
-        _, labels, weights, plan = out[0]
-        return q, labels, weights, plan
+        risk = sum(w * o[4] for (w, _), o in zip(worlds, out, strict=True))
+        _, labels, weights, plan, _ = out[0]
+        return q, labels, weights, plan, risk
 
     def _q_world(self, obs: Observation, belief: BeliefFilter, pred: Prediction
-                 ) -> tuple[np.ndarray, list[str], np.ndarray, str] | None:
-        """pomdp_delay's Q in one predicted world (``None``: no belief above the floor)."""
+                 ) -> tuple[np.ndarray, list[str], np.ndarray, str, np.ndarray] | None:
+        """pomdp_delay's Q and risk in one predicted world (``None``: no belief above the
+        floor). With a belief over this driver's BRAKE deceleration, the observed worlds and
+        the delay-aware spine are planned for each kept point with the belief given that
+        point (a mode is kept where its share given the point is at least the floor)."""
         floor = self.cfg.planner.belief_floor
-        b = belief.belief
-        observed = np.where(self.delay.u_mask, 0.0, b - belief.just_expired)
-        roots = [int(i) for i in np.flatnonzero(observed >= floor)]
-        weights = observed[roots]
+        joint, expired = belief.joint_view()
+        learns = belief.learns_driver
+        points = self._decel_points(belief) if learns else np.zeros(1, dtype=np.intp)
+        rows: list[int] = []
+        row_w: list[np.ndarray] = []
+        brake: list[float] = []
+        q_u = np.zeros(len(WARNINGS))
+        risk_u = np.zeros(len(WARNINGS))
+        mass_u = 0.0
+        plans = None
+        heaviest = -1.0
+        for k in points:
+            b, e = joint[k], expired[k]
+            floor_k = floor * belief.decel_weights[k] if learns else floor
+            observed = np.where(self.delay.u_mask, 0.0, b - e)
+            roots_k = [int(i) for i in np.flatnonzero(observed >= floor_k)]
+            rows += roots_k
+            row_w.append(observed[roots_k])
+            brake += [float(belief.brake_grid[k])] * len(roots_k)
+            params = self.search.param_rows(1, [float(belief.brake_grid[k])]) if learns \
+                else None
+            q_k, mass_k, plans_k, risk_k, _ = self.delay.evaluate(
+                obs.scene.ego_s, obs.scene.ego_v, pred, b, e, floor_k, obs.scene.ego_a, params,
+                with_risk=self.cfg.planner.max_collision_risk is not None)
+            q_u = q_u + q_k if learns else q_k
+            risk_u = risk_u + risk_k if learns else risk_k
+            mass_u += mass_k
+            if mass_k > heaviest:
+                heaviest, plans = mass_k, plans_k
+        weights = np.concatenate(row_w) if learns else row_w[0]
         q = np.zeros(len(WARNINGS))
+        risk = np.zeros(len(WARNINGS))
         tree_plan = ""
-        if roots:
-            q_obs, seqs = self.search.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, roots,
-                                               obs.scene.ego_a)
+        if rows:
+            q_obs, seqs, risk_obs, _ = self.search.evaluate(
+                obs.scene.ego_s, obs.scene.ego_v, pred, rows, obs.scene.ego_a,
+                brake if learns else None)
             q += weights @ q_obs
+            risk += weights @ risk_obs
             tree_plan = " ".join(WARNINGS[i] for i in seqs[int(np.argmax(weights))])
-        q_u, mass_u, plans = self.delay.q_values(obs.scene.ego_s, obs.scene.ego_v, pred, b,
-                                                 belief.just_expired, floor, obs.scene.ego_a)
         total = float(weights.sum()) + mass_u
         if total <= 0.0:
             return None
-        labels = [*self._labels(roots), "UNOBSERVED"]
         q = (q + q_u) / total
+        risk = (risk + risk_u) / total
         # the plan: the optimal spine sequence that starts with the chosen warning
         plan = " ".join(WARNINGS[w] for w in plans[int(np.argmax(q))] if w >= 0) \
-            if mass_u > 0.0 else tree_plan
-        return q, labels, np.append(weights, mass_u), plan
+            if mass_u > 0.0 and plans is not None else tree_plan
+        if learns:  # the log shows the mode marginal
+            marginal = np.where(self.delay.u_mask, 0.0, belief.belief - belief.just_expired)
+            roots = [int(i) for i in np.flatnonzero(marginal >= floor)]
+            return q, [*self._labels(roots), "UNOBSERVED"], np.append(marginal[roots], mass_u), \
+                plan, risk
+        return q, [*self._labels(rows), "UNOBSERVED"], np.append(weights, mass_u), plan, risk
 
 
 @functools.lru_cache(maxsize=16)

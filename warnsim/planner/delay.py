@@ -92,6 +92,82 @@ def _pass_on(w: int, pk_mass: np.ndarray, pk_clock: np.ndarray, pk_row: np.ndarr
             pk_mass[p] = 0.0
 
 
+@njit(helper=True)
+def _head(seq: np.ndarray, first: int, r_b: np.ndarray, alive: np.ndarray, g: np.ndarray,
+          cum_b: np.ndarray, mats: np.ndarray, blind: int, brake: int, delays: np.ndarray,
+          delay_after: np.ndarray, t_d: int, every: int, costs: np.ndarray, gamma: float,
+          q0: float, root_mass: np.ndarray, root_clock: np.ndarray, root_row: np.ndarray,
+          root_after: np.ndarray, root_credit: np.ndarray, mass: np.ndarray, te_a: np.ndarray,
+          clock: np.ndarray, row: np.ndarray, after: np.ndarray, credit: np.ndarray,
+          qs: np.ndarray, base: float) -> tuple[float, bool]:
+    """``base`` plus what the spine credits over its first ``first`` nodes under the
+    warnings ``seq``, with the actual masses (``base``: the root's packets' own credit);
+    ``qs[t]`` is the BLIND mass at node ``t``. Returns (that total, whether the spine's
+    contact ended it)."""
+    n_d = delays.shape[0]
+    n_root = root_mass.shape[0]
+    mass[:] = 0.0
+    for p in range(n_root):
+        mass[p] = root_mass[p]
+        te_a[p] = 0
+        clock[p] = root_clock[p]
+        row[p] = root_row[p]
+        after[p] = root_after[p]
+        credit[p] = root_credit[p]
+    q = q0
+    total = base
+    ended = False
+    for t in range(first):
+        qs[t] = q
+        if not alive[t]:
+            ended = True
+            break
+        w = seq[t]
+        total += _credit(t, w, q, mass, te_a, clock, row, after, credit, r_b, cum_b, g,
+                         mats, blind, brake, costs, gamma)
+        _pass_on(w, mass, clock, row, mats, every)
+        for d in range(n_d):
+            p = n_root + t * n_d + d
+            mass[p] = q * mats[w, blind, delays[d]]
+            te_a[p] = t
+            clock[p] = t_d - every
+            row[p] = delays[d]
+            after[p] = delay_after[d]
+            credit[p] = gamma**t * g[t, delays[d]]
+            if clock[p] < 0:
+                mass[p] = 0.0
+        q *= mats[w, blind, blind]
+    qs[first] = q
+    return total, ended
+
+
+@njit
+def sequence_value(seq: np.ndarray, r_b: np.ndarray, alive: np.ndarray, g: np.ndarray,
+                   mats: np.ndarray, blind: int, brake: int, delays: np.ndarray,
+                   delay_after: np.ndarray, t_d: int, every: int, costs: np.ndarray,
+                   gamma: float, q0: float, root_mass: np.ndarray, root_clock: np.ndarray,
+                   root_row: np.ndarray, root_after: np.ndarray, root_credit: np.ndarray
+                   ) -> float:
+    """The delay-aware spine's value of one whole warning sequence ``seq`` ``(H,)`` (what
+    :func:`delay_dp` maximises): with 0/-1 collision indicators for the rewards and returns,
+    no costs and ``gamma`` 1, minus the collision probability it carries (mass-weighted)."""
+    horizon = r_b.shape[0]
+    cum_b = np.zeros(horizon + 1)
+    for t in range(horizon):
+        cum_b[t + 1] = cum_b[t] + gamma**t * r_b[t]
+    n_all = root_mass.shape[0] + horizon * delays.shape[0]
+    base = 0.0
+    for p in range(root_mass.shape[0]):
+        base += root_mass[p] * root_credit[p]
+    total, _ = _head(seq, horizon, r_b, alive, g, cum_b, mats, blind, brake, delays,
+                     delay_after, t_d, every, costs, gamma, q0, root_mass, root_clock,
+                     root_row, root_after, root_credit, np.zeros(n_all),
+                     np.zeros(n_all, dtype=np.int64), np.zeros(n_all, dtype=np.int64),
+                     np.zeros(n_all, dtype=np.int64), np.zeros(n_all, dtype=np.int64),
+                     np.zeros(n_all), np.zeros(horizon + 1), base)
+    return total
+
+
 @njit
 def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray, blind: int,
              brake: int, delays: np.ndarray, delay_after: np.ndarray, t_d: int, every: int,
@@ -195,38 +271,10 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
         for i in range(first - 1, -1, -1):
             seq[i] = c % n_w
             c //= n_w
-        mass[:] = 0.0
-        for p in range(n_root):
-            mass[p] = root_mass[p]
-            te_a[p] = 0
-            clock[p] = root_clock[p]
-            row[p] = root_row[p]
-            after[p] = root_after[p]
-            credit[p] = root_credit[p]
-        q = q0
-        total = base
-        ended = False
-        for t in range(first):
-            qs[t] = q
-            if not alive[t]:
-                ended = True
-                break
-            w = seq[t]
-            total += _credit(t, w, q, mass, te_a, clock, row, after, credit, r_b, cum_b, g,
-                             mats, blind, brake, costs, gamma)
-            _pass_on(w, mass, clock, row, mats, every)
-            for d in range(n_d):
-                p = n_root + t * n_d + d
-                mass[p] = q * mats[w, blind, delays[d]]
-                te_a[p] = t
-                clock[p] = t_d - every
-                row[p] = delays[d]
-                after[p] = delay_after[d]
-                credit[p] = gamma**t * g[t, delays[d]]
-                if clock[p] < 0:
-                    mass[p] = 0.0
-            q *= mats[w, blind, blind]
-        qs[first] = q
+        total, ended = _head(seq, first, r_b, alive, g, cum_b, mats, blind, brake, delays,
+                             delay_after, t_d, every, costs, gamma, q0, root_mass, root_clock,
+                             root_row, root_after, root_credit, mass, te_a, clock, row, after,
+                             credit, qs, base)
         tail = -1
         if not ended and first < horizon and alive[first]:
             s = 0
@@ -253,6 +301,11 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
             s = nxt * n_w + w if lag > 0 else 0
             t += 1
     return q_first, plans
+
+
+NO_TAKEOVER = 1e200
+"""The cost that keeps a later take-over out of the plans a risk is counted on (finite, so
+that a zero mass times it is zero)."""
 
 
 def check_delay_lag(T_D_steps: int, every: int) -> None:
@@ -314,6 +367,19 @@ class DelayAwareSearch:
         ``just_expired`` is the mass that reached SAFE or BRAKE from a DELAY(BLIND -> .) in
         the estimator's last clock step (not yet corrected by any action).
         """
+        return self.evaluate(x0, v0, pred, belief, just_expired, floor, a0)[:3]
+
+    def evaluate(self, x0: float, v0: float, pred: Prediction, belief: np.ndarray,
+                 just_expired: np.ndarray, floor: float, a0: float = 0.0,
+                 params: np.ndarray | None = None, with_risk: bool = True
+                 ) -> tuple[np.ndarray, float, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`q_values` and the risk ``(W,)``: the collision probability, mass-weighted
+        as Q_U is, when ``w`` is issued and the best warnings without a take-over follow on
+        the spine (a take-over is not deferred on the model's word that a later one would be
+        in time), and those plans ``(W, H)``; ``params`` ``(1, P)``: the parameter row to plan
+        with (default: the searcher's); ``with_risk`` false skips the risk (zeros, and the
+        plans of :meth:`q_values` in place of those without a take-over). After a first
+        take-over no unobserved mass is left on the spine, so what follows it is moot."""
         s = self.search
         sp = self.space
         q0 = float(belief[self.blind]) if belief[self.blind] >= floor else 0.0
@@ -324,7 +390,8 @@ class DelayAwareSearch:
         masses = np.array([belief[i] if self.u_mask[i] else just_expired[i] for i in root_idx])
         total = q0 + float(masses.sum()) if len(root_idx) else q0
         if total <= 0.0:
-            return np.zeros(N_W), 0.0, np.full((N_W, s.horizon), -1, dtype=np.int64)
+            none = np.full((N_W, s.horizon), -1, dtype=np.int64)
+            return np.zeros(N_W), 0.0, none, np.zeros(N_W), none
         spine = np.array([s.schedules[self.blind]])
         roll_step = np.concatenate([self._roll_step, np.zeros(len(root_idx), np.int64)])
         roll_sched = np.concatenate([self._roll_sched, s.schedules[root_idx].reshape(
@@ -332,8 +399,9 @@ class DelayAwareSearch:
         roll_root = np.zeros(len(roll_step), dtype=np.int64)
         spine_rew, spine_coll, roll_rew, roll_coll = kernel.simulate_tree(
             float(x0), float(v0), spine, roll_root, roll_step, roll_sched, pred.front,
-            pred.rear, pred.v, pred.in_path, s.params, s.every, s.horizon, float(a0),
-            pred.accel_now)
+            pred.rear, pred.v, pred.in_path, s.param_rows(1) if params is None else params,
+            s.every, s.horizon, float(a0), pred.accel_now, np.full(1, -1, dtype=np.int64),
+            np.full(len(roll_step), -1, dtype=np.int64))
         returns = kernel.rollout_returns(roll_rew, roll_coll, roll_step, s.every, s.gamma,
                                          s.penalty)
         H = s.horizon
@@ -357,12 +425,33 @@ class DelayAwareSearch:
                 rows.append(self.delays[0] if len(self.delays) else i)
                 afters.append(i)
         credit = returns[n_grid:]
+        root = (masses.astype(float), np.array(clocks, dtype=np.int64),
+                np.array(rows, dtype=np.int64), np.array(afters, dtype=np.int64))
         q, plans = delay_dp(r_b, alive, g, s.matrices, self.blind, self.takeover_target,
                             self.delays, self.delay_after, sp.T_D_steps, s.every, s.costs,
-                            s.gamma, q0, masses.astype(float), np.array(clocks, dtype=np.int64),
-                            np.array(rows, dtype=np.int64), np.array(afters, dtype=np.int64),
-                            credit.astype(float))
-        return q, total, plans
+                            s.gamma, q0, *root, credit.astype(float))
+        if not with_risk:
+            return q, total, plans, np.zeros(N_W), plans
+        # the best plans without a later take-over, then each one's collision probability:
+        # the same spine with 0/-1 collision indicators
+        no_takeover = s.costs.copy()
+        no_takeover[-1] = -NO_TAKEOVER
+        _, warn_plans = delay_dp(r_b, alive, g, s.matrices, self.blind, self.takeover_target,
+                                 self.delays, self.delay_after, sp.T_D_steps, s.every,
+                                 no_takeover, s.gamma, q0, *root, credit.astype(float))
+        hit_b = np.zeros(H)
+        if c >= 0:
+            hit_b[c // s.every] = -1.0
+        hit_g = np.where(np.isnan(g), np.nan, 0.0)
+        hit_g[:, self._grid_modes] = -(roll_coll[:n_grid] >= 0).reshape(
+            H, len(self._grid_modes)).astype(float)
+        hit_root = -(roll_coll[n_grid:] >= 0).astype(float)
+        zero = np.zeros(N_W)
+        risk = np.array([-sequence_value(warn_plans[w], hit_b, alive, hit_g, s.matrices,
+                                         self.blind, self.takeover_target, self.delays,
+                                         self.delay_after, sp.T_D_steps, s.every, zero, 1.0,
+                                         q0, *root, hit_root) for w in range(N_W)])
+        return q, total, plans, risk, warn_plans
 
 
-__all__ = ["DelayAwareSearch", "check_delay_lag", "delay_dp"]
+__all__ = ["DelayAwareSearch", "check_delay_lag", "delay_dp", "sequence_value"]

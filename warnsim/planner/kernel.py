@@ -8,6 +8,13 @@ SUMO does (:mod:`warnsim.dynamics`), earns ``R_traj`` and is checked for contact
 predicted vehicles in the ego's path. A branch's rewards stop after its first contact (the
 contact step itself counts, as in an episode); the collision step is returned so that the
 caller charges the penalty once.
+
+``params`` is one parameter row per spine (``(R, P)``): the rows differ where the planner
+plans over this driver's BRAKE deceleration (``params[r, 6]``); a rollout uses its spine's.
+:func:`back_propagate` also gives each first warning's collision probability within the
+horizon when warnings alone follow it (the best sequence without a take-over), which the
+risk bound reads: a take-over is never deferred on the model's word that a later one would
+still be in time.
 """
 
 from __future__ import annotations
@@ -122,13 +129,18 @@ def _step_branch(x: float, v: float, a_prev: float, behaviour: int, aeb_on: bool
 def simulate_tree(x0: float, v0: float, spine_sched: np.ndarray, roll_root: np.ndarray,
                   roll_step: np.ndarray, roll_sched: np.ndarray, front: np.ndarray,
                   rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray, params: np.ndarray,
-                  every: int, horizon: int, a0: float, a_now: np.ndarray
+                  every: int, horizon: int, a0: float, a_now: np.ndarray,
+                  spine_same: np.ndarray, roll_same: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Rewards per planner step and first contact step of every spine and rollout.
 
     ``spine_sched`` ``(R, K)``: behaviour of each spine at each step; ``roll_sched``
     ``(B, K)``: each rollout's behaviours from its own start; rollout ``b`` starts at planner
-    step ``roll_step[b]`` from the state of spine ``roll_root[b]``. Returns
+    step ``roll_step[b]`` from the state of spine ``roll_root[b]``; ``params`` ``(R, P)``: each
+    spine's parameter row (its rollouts use it too); ``spine_same`` ``(R,)`` and ``roll_same``
+    ``(B,)``: an earlier spine or rollout whose trajectory this one is step for step (it
+    differs only in a parameter it never reads: a BRAKE deceleration where it never brakes),
+    copied instead of simulated, or -1. Returns
     ``(spine_rew (R, H), spine_coll (R,), roll_rew (B, H), roll_coll (B,))`` where a contact
     step ``c`` means contact at the state after simulation step ``c`` (-1: none).
     """
@@ -140,6 +152,14 @@ def simulate_tree(x0: float, v0: float, spine_sched: np.ndarray, roll_root: np.n
     spine_rew = np.zeros((n_roots, horizon))
     spine_coll = np.full(n_roots, -1, dtype=np.int64)
     for r in range(n_roots):
+        same = spine_same[r]
+        if same >= 0:
+            xs[r] = xs[same]
+            vs[r] = vs[same]
+            acc[r] = acc[same]
+            spine_rew[r] = spine_rew[same]
+            spine_coll[r] = spine_coll[same]
+            continue
         x = x0
         v = v0
         a = a0
@@ -147,9 +167,10 @@ def simulate_tree(x0: float, v0: float, spine_sched: np.ndarray, roll_root: np.n
         xs[r, 0] = x
         vs[r, 0] = v
         acc[r, 0] = a
+        p_r = params[r]
         for k in range(n_steps):
             x, v, rew, hit, a, on = _step_branch(x, v, a, spine_sched[r, k], on, k, front,
-                                                 rear, vp, in_path, a_now, params)
+                                                 rear, vp, in_path, a_now, p_r)
             xs[r, k + 1] = x
             vs[r, k + 1] = v
             acc[r, k + 1] = a
@@ -160,15 +181,21 @@ def simulate_tree(x0: float, v0: float, spine_sched: np.ndarray, roll_root: np.n
     roll_rew = np.zeros((n_roll, horizon))
     roll_coll = np.full(n_roll, -1, dtype=np.int64)
     for b in range(n_roll):
+        same = roll_same[b]
+        if same >= 0:
+            roll_rew[b] = roll_rew[same]
+            roll_coll[b] = roll_coll[same]
+            continue
         s0 = roll_step[b] * every
         r = roll_root[b]
         x = xs[r, s0]
         v = vs[r, s0]
         a = acc[r, s0]
         on = True
+        p_r = params[r]
         for k in range(s0, n_steps):
             x, v, rew, hit, a, on = _step_branch(x, v, a, roll_sched[b, k - s0], on, k, front,
-                                                 rear, vp, in_path, a_now, params)
+                                                 rear, vp, in_path, a_now, p_r)
             roll_rew[b, k // every] += rew
             if hit:
                 roll_coll[b] = k
@@ -199,49 +226,68 @@ def rollout_returns(roll_rew: np.ndarray, roll_coll: np.ndarray, roll_step: np.n
 def back_propagate(spine_rew: np.ndarray, spine_coll: np.ndarray, roll_root: np.ndarray,
                    roll_step: np.ndarray, roll_prob: np.ndarray, returns: np.ndarray,
                    stay_prob: np.ndarray, costs: np.ndarray, every: int, gamma: float,
-                   penalty: float) -> tuple[np.ndarray, np.ndarray]:
+                   penalty: float, roll_coll: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Eq. 10 backward along each spine (algorithm 3).
 
     ``stay_prob`` ``(R, H, W)``: probability that warning ``w`` leaves the spine's mode
     unchanged at step ``t``; ``roll_prob`` ``(B, W)``: probability of rollout ``b``'s outcome
-    under each warning at its step. Returns ``Q`` ``(R, W)`` at the root and the warning
-    sequence ``(R, H)`` that backward induction picks along each spine (ties: the less
-    severe warning). A spine node at or after the spine's contact has value 0.
+    under each warning at its step; ``roll_coll``: each rollout's contact step (-1: none).
+    Returns ``Q`` ``(R, W)`` at the root, the warning sequence ``(R, H)`` that backward
+    induction picks along each spine (ties: the less severe warning), the risk ``(R, W)``:
+    the probability of a contact within the horizon when ``w`` is issued at the root and the
+    best sequence *without a take-over* (the last warning is the take-over) follows, and that
+    sequence ``(R, H)`` (its first entry: the best first warning but a take-over). A spine
+    node at or after the spine's contact has value 0.
     """
     n_roots, horizon = spine_rew.shape
     n_w = costs.shape[0]
     branch = np.zeros((n_roots, horizon, n_w))
+    branch_risk = np.zeros((n_roots, horizon, n_w))
     for b in range(roll_root.shape[0]):
+        hit_b = 1.0 if roll_coll[b] >= 0 else 0.0
         for w in range(n_w):
             branch[roll_root[b], roll_step[b], w] += roll_prob[b, w] * returns[b]
+            branch_risk[roll_root[b], roll_step[b], w] += roll_prob[b, w] * hit_b
     q_root = np.zeros((n_roots, n_w))
+    risk_root = np.zeros((n_roots, n_w))
     seq = np.zeros((n_roots, horizon), dtype=np.int64)
+    warn_seq = np.zeros((n_roots, horizon), dtype=np.int64)
     for r in range(n_roots):
-        value = 0.0
-        for t in range(horizon - 1, -1, -1):
-            c = spine_coll[r]
-            if c >= 0 and c < t * every:  # contact before this node: the episode is over
-                value = 0.0
-                seq[r, t] = 0
-                if t == 0:
-                    for w in range(n_w):
-                        q_root[r, w] = 0.0
-                continue
-            r_t = spine_rew[r, t]
-            if c >= 0 and c // every == t:
-                r_t -= penalty
-            best = -math.inf
-            best_w = 0
-            for w in range(n_w):
-                q = costs[w] + stay_prob[r, t, w] * (r_t + gamma * value) + branch[r, t, w]
-                if t == 0:
-                    q_root[r, w] = q
-                if q > best:
-                    best = q
-                    best_w = w
-            value = best
-            seq[r, t] = best_w
-    return q_root, seq
+        c = spine_coll[r]
+        for only_warnings in (False, True):
+            n_a = n_w - 1 if only_warnings else n_w
+            value = 0.0
+            risk = 0.0
+            for t in range(horizon - 1, -1, -1):
+                if c >= 0 and c < t * every:  # contact before this node: the episode is over
+                    value = 0.0
+                    risk = 0.0
+                    continue
+                r_t = spine_rew[r, t]
+                ahead = risk
+                if c >= 0 and c // every == t:
+                    r_t -= penalty
+                    ahead = 1.0
+                best = -math.inf
+                best_w = 0
+                for w in range(n_w):
+                    q = costs[w] + stay_prob[r, t, w] * (r_t + gamma * value) + branch[r, t, w]
+                    if t == 0:
+                        if only_warnings:
+                            risk_root[r, w] = stay_prob[r, t, w] * ahead + branch_risk[r, t, w]
+                        else:
+                            q_root[r, w] = q
+                    if w < n_a and q > best:
+                        best = q
+                        best_w = w
+                value = best
+                risk = stay_prob[r, t, best_w] * ahead + branch_risk[r, t, best_w]
+                if only_warnings:
+                    warn_seq[r, t] = best_w
+                else:
+                    seq[r, t] = best_w
+    return q_root, seq, risk_root, warn_seq
 
 
 @njit
@@ -249,13 +295,15 @@ def search_tree(x0: float, v0: float, spine_sched: np.ndarray, roll_root: np.nda
                 roll_step: np.ndarray, roll_sched: np.ndarray, roll_prob: np.ndarray,
                 stay_prob: np.ndarray, front: np.ndarray, rear: np.ndarray, vp: np.ndarray,
                 in_path: np.ndarray, params: np.ndarray, every: int, horizon: int, a0: float,
-                a_now: np.ndarray, costs: np.ndarray, gamma: float, penalty: float
-                ) -> tuple[np.ndarray, np.ndarray]:
+                a_now: np.ndarray, costs: np.ndarray, gamma: float, penalty: float,
+                spine_same: np.ndarray, roll_same: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """A decision's whole tree in one call: :func:`simulate_tree`, :func:`rollout_returns`
-    and :func:`back_propagate`; returns ``Q`` ``(R, W)`` and the spines' warning sequences."""
+    and :func:`back_propagate`; returns ``Q`` ``(R, W)``, the spines' warning sequences, the
+    risk ``(R, W)`` and the warnings-only sequences it follows."""
     spine_rew, spine_coll, roll_rew, roll_coll = simulate_tree(
         x0, v0, spine_sched, roll_root, roll_step, roll_sched, front, rear, vp, in_path, params,
-        every, horizon, a0, a_now)
+        every, horizon, a0, a_now, spine_same, roll_same)
     returns = rollout_returns(roll_rew, roll_coll, roll_step, every, gamma, penalty)
     return back_propagate(spine_rew, spine_coll, roll_root, roll_step, roll_prob, returns,
-                          stay_prob, costs, every, gamma, penalty)
+                          stay_prob, costs, every, gamma, penalty, roll_coll)

@@ -51,8 +51,13 @@ class RootBatch:
     roll_sched: np.ndarray  # (B, K)
     roll_prob: np.ndarray  # (B, W)
     stay_prob: np.ndarray  # (R, H, W)
+    spine_same: np.ndarray  # (R,) an earlier row of the same mode whose spine never brakes
+    roll_same: np.ndarray  # (B,) that row's same rollout, where neither it nor its spine
+    # before it brakes (the rows then differ only in a deceleration they never use), or -1
 
 
+A_DEC_AT = 6
+"""``params[6]`` is BRAKE's acceleration (``DriverModel.a_decelerate``)."""
 MAX_BATCHES = 4096
 """Root sets whose stacked trees a searcher keeps (then it starts afresh)."""
 
@@ -89,6 +94,21 @@ class TreeSearch:
                                dtype=float)
         self._structures: dict[int, TreeStructure] = {}
         self._batches: dict[tuple[int, ...], RootBatch] = {}
+        self._rows: dict[tuple[int, tuple[float, ...] | None], np.ndarray] = {}
+
+    def param_rows(self, n: int, brake: Sequence[float] | None = None) -> np.ndarray:
+        """``(n, P)``: the parameter row of each of ``n`` spines, with ``brake[r]`` as row
+        ``r``'s BRAKE acceleration (``None``: the driver model's ``a_decelerate``)."""
+        key = (n, None if brake is None else tuple(brake))
+        rows = self._rows.get(key)
+        if rows is None:
+            if len(self._rows) >= MAX_BATCHES:
+                self._rows.clear()
+            rows = np.tile(self.params, (n, 1))
+            if brake is not None:
+                rows[:, A_DEC_AT] = brake
+            self._rows[key] = rows
+        return rows
 
     @property
     def n_modes(self) -> int:
@@ -169,6 +189,7 @@ class TreeSearch:
             if len(self._batches) >= MAX_BATCHES:
                 self._batches.clear()
             structs = [self.structure(r) for r in roots]
+            spine_same, roll_same = self._same(roots, structs)
             b = self._batches[key] = RootBatch(
                 spine_sched=np.stack([s.spine_sched for s in structs]),
                 roll_root=np.concatenate([np.full(len(s.roll_step), i, dtype=np.int64)
@@ -176,8 +197,32 @@ class TreeSearch:
                 roll_step=np.concatenate([s.roll_step for s in structs]),
                 roll_sched=np.concatenate([s.roll_sched for s in structs]),
                 roll_prob=np.concatenate([s.roll_prob for s in structs]),
-                stay_prob=np.stack([s.stay_prob for s in structs]))
+                stay_prob=np.stack([s.stay_prob for s in structs]),
+                spine_same=spine_same, roll_same=roll_same)
         return b
+
+    def _same(self, roots: Sequence[int], structs: list[TreeStructure]
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """Which rows of a batch repeat an earlier row's trajectories: a root mode planned once
+        per BRAKE deceleration has, in its later rows, the same spine where the spine never
+        brakes, and the same rollout where neither the rollout nor its spine before it does."""
+        spine_same = np.full(len(roots), -1, dtype=np.int64)
+        roll_same = np.full(sum(len(s.roll_step) for s in structs), -1, dtype=np.int64)
+        first: dict[int, int] = {}
+        start = np.cumsum([0] + [len(s.roll_step) for s in structs])
+        for row, (mode, s) in enumerate(zip(roots, structs, strict=True)):
+            if mode not in first:
+                first[mode] = row
+                continue
+            src = first[mode]
+            spine_brakes = s.spine_sched == kernel.BRAKE_B
+            if not spine_brakes.any():
+                spine_same[row] = src
+            before = np.concatenate([[0], np.cumsum(spine_brakes)])
+            for j, t in enumerate(s.roll_step):
+                if not before[t * self.every] and not (s.roll_sched[j] == kernel.BRAKE_B).any():
+                    roll_same[start[row] + j] = start[src] + j
+        return spine_same, roll_same
 
     def _check(self, pred: Prediction) -> None:
         if pred.steps < self.n_steps:
@@ -193,8 +238,9 @@ class TreeSearch:
         b = self.batch(roots)
         out = kernel.simulate_tree(float(x0), float(v0), b.spine_sched, b.roll_root,
                                    b.roll_step, b.roll_sched, pred.front, pred.rear, pred.v,
-                                   pred.in_path, self.params, self.every, self.horizon,
-                                   float(a0), pred.accel_now)
+                                   pred.in_path, self.param_rows(len(roots)), self.every,
+                                   self.horizon, float(a0), pred.accel_now, b.spine_same,
+                                   b.roll_same)
         return [self.structure(r) for r in roots], out, b.roll_root
 
     def q_values(self, x0: float, v0: float, pred: Prediction, roots: list[int],
@@ -202,10 +248,21 @@ class TreeSearch:
         """``(Q (R, W), warning sequences (R, H))`` for the root modes ``roots``; ``a0`` is
         the ego's acceleration of the last step (where an AEB branch's jerk limit starts).
         One compiled call (:func:`kernel.search_tree`)."""
+        return self.evaluate(x0, v0, pred, roots, a0)[:2]
+
+    def evaluate(self, x0: float, v0: float, pred: Prediction, roots: list[int],
+                 a0: float = 0.0, brake: Sequence[float] | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`q_values`, the risk ``(R, W)`` (the probability of a collision within the
+        horizon when ``w`` is issued and the best warnings without a take-over follow) and
+        those warnings ``(R, H)``, with ``brake[r]`` the BRAKE acceleration of root row ``r``
+        (a root mode may come once per point of the driver's deceleration; ``None``: the
+        model's)."""
         self._check(pred)
         b = self.batch(roots)
         return kernel.search_tree(float(x0), float(v0), b.spine_sched, b.roll_root,
                                   b.roll_step, b.roll_sched, b.roll_prob, b.stay_prob,
-                                  pred.front, pred.rear, pred.v, pred.in_path, self.params,
-                                  self.every, self.horizon, float(a0), pred.accel_now,
-                                  self.costs, self.gamma, self.penalty)
+                                  pred.front, pred.rear, pred.v, pred.in_path,
+                                  self.param_rows(len(roots), brake), self.every,
+                                  self.horizon, float(a0), pred.accel_now, self.costs,
+                                  self.gamma, self.penalty, b.spine_same, b.roll_same)

@@ -88,6 +88,7 @@ estimator:
     blind: 0.99
     safe: 0.01
   outlier_weight: 1.0e-09
+  brake_decel_points: 7
 planner:
   dt: 0.5
   horizon: 16
@@ -96,6 +97,7 @@ planner:
   collision_penalty: 1000000000000.0
   takeover_cost: -10000.0
   belief_floor: 0.03
+  max_collision_risk: 0.0001
   predictor: oracle
 causal:
   priors:
