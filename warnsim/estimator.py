@@ -160,12 +160,8 @@ class BeliefFilter:
         if self.joint is not None:
             self._correct_joint(v, gap, v_lead, a_obs, a_lead, a_prev, eyes)
             return
-        ll = self.log_likelihood(v, gap, v_lead, a_obs, a_lead, a_prev)
-        if eyes is not None:
-            if self.monitor is None:
-                raise ValueError("a driver-monitoring reading, but the filter has no camera "
-                                 "model (driver_monitoring.enabled is false)")
-            ll = ll + self.monitor[int(eyes)]
+        ll = self._with_monitor(self.log_likelihood(v, gap, v_lead, a_obs, a_lead, a_prev),
+                                eyes)
         with np.errstate(divide="ignore"):  # modes of zero belief: log 0 = -inf
             logb = np.log(self.belief)
         logw = logb + ll
@@ -177,14 +173,19 @@ class BeliefFilter:
         w = np.exp(logw - top)
         self.belief = w / w.sum()
 
+    def _with_monitor(self, ll: np.ndarray, eyes: bool | None) -> np.ndarray:
+        """``ll`` plus the log-likelihood of the camera's reading ``eyes`` (none: as is)."""
+        if eyes is None:
+            return ll
+        if self.monitor is None:
+            raise ValueError("a driver-monitoring reading, but the filter has no camera "
+                             "model (driver_monitoring.enabled is false)")
+        return ll + self.monitor[int(eyes)]
+
     def _correct_joint(self, v: float, gap: float, v_lead: float, a_obs: float,
                        a_lead: float, a_prev: float | None, eyes: bool | None) -> None:
-        ll = self.joint_log_likelihood(v, gap, v_lead, a_obs, a_lead, a_prev)
-        if eyes is not None:
-            if self.monitor is None:
-                raise ValueError("a driver-monitoring reading, but the filter has no camera "
-                                 "model (driver_monitoring.enabled is false)")
-            ll = ll + self.monitor[int(eyes)]
+        ll = self._with_monitor(
+            self.joint_log_likelihood(v, gap, v_lead, a_obs, a_lead, a_prev), eyes)
         with np.errstate(divide="ignore"):
             logw = np.log(self.joint) + ll
         top = float(logw.max())

@@ -36,7 +36,7 @@ SUMMARY_COLUMNS = [
     "reward_mean", "reward_std", "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover",
     "collision_rate", "takeover_rate", "first_warning_time", "min_ttc", "max_decel",
     "max_jerk", "episodes", "best_baseline", "diff_vs_best_baseline", "diff_ci_low",
-    "diff_ci_high", "decel_limit_share", "collision_cost", "objective_mean",
+    "diff_ci_high", "decel_limit_share", "collision_cost", "objective_mean", "aeb_layer_rate",
 ]
 
 # The paper's Tables II and III (trajectory reward mean +- std; lane-change warning counts)
@@ -102,6 +102,9 @@ def summarize(episodes: pd.DataFrame, grid_keys: list[str] | None = None) -> pd.
             "decel_limit_share": _mean_or_nan(g, "at_decel_limit"),
             "collision_cost": _mean_or_nan(g, "collision_cost"),
             "objective_mean": _mean_or_nan(g, "objective"),
+            # the share of episodes in which the independent AEB layer fired (0 where off)
+            "aeb_layer_rate": (float((g.aeb_activations > 0).mean())
+                               if "aeb_activations" in g.columns else math.nan),
         })
     out = pd.DataFrame(rows)
     out["best_baseline"] = ""
@@ -194,16 +197,21 @@ def summary_markdown(summary: pd.DataFrame, title: str) -> str:
                                 "max jerk", "diff vs best baseline", "n"], rows))
         parts.append("")
         if "objective_mean" in block and block.objective_mean.notna().any():
+            layer = bool((block.get("aeb_layer_rate", pd.Series(dtype=float)) > 0).any())
             parts += ["The searchers' whole objective (undiscounted, per episode): "
                       "trajectory + warnings (take-overs included) + collisions; and the "
-                      "share of episodes at the deceleration limit.", ""]
+                      "share of episodes at the deceleration limit"
+                      + (" and of those the independent AEB layer fired in" if layer else "")
+                      + ".", ""]
             rows = [[*cell(r), r.method, f"{r.objective_mean:.4g}",
                      f"{r.reward_mean:.2f}", f"{r.warning_cost:.4g}",
-                     f"{r.collision_cost:.4g}", f"{r.decel_limit_share:.3f}"]
+                     f"{r.collision_cost:.4g}", f"{r.decel_limit_share:.3f}",
+                     *([f"{r.aeb_layer_rate:.3f}"] if layer else [])]
                     for _, r in block.iterrows()]
             parts.append(_md_table(["d_gap", *grid_keys, "method", "objective", "trajectory",
                                     "warnings + take-overs", "collisions",
-                                    "at decel limit"], rows))
+                                    "at decel limit", *(["AEB layer fired"] if layer else [])],
+                                   rows))
             parts.append("")
     parts += ["## Beside the paper", "", paper_comparison(summary)]
     return "\n".join(parts) + "\n"
