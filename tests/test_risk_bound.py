@@ -233,3 +233,61 @@ def test_rows_of_one_mode_share_only_what_never_brakes() -> None:
         assert b.spine_same.tolist()[:3] == [-1, 0, 0]  # BLIND's spine never brakes
         assert b.spine_same.tolist()[5:] == [-1, -1]  # BRAKE's always does
     assert shared > 0
+
+
+def test_pomdp_delay_risk_over_the_joint_belief_is_the_brute_force_count() -> None:
+    """pomdp_delay with a belief over 7 deceleration points: per point, the observed modes
+    through the reference's tree and the unobserved ones through the exhaustive delay-aware
+    search, with that point's deceleration and the floor scaled by its share; the logged risk
+    is their mass-weighted sum, averaged over the worlds."""
+    bound = 0.05
+    over = {"planner.max_collision_risk": bound, "planner.collision_penalty": 1000.0,
+            "planner.horizon": 3}
+    cfg, model = _pomdp("pomdp_delay", over)
+    risk_cfg = load_config(None, {"reward.v_desire": 11.0, "driver.preset": "literature",
+                                  "planner.horizon": 3, **RISK_ONLY})
+    floor = cfg.planner.belief_floor
+    rng = np.random.default_rng(31)
+    risky = 0
+    for i in range(8):
+        scene, sc, t = random_scene(rng, gap_max=12.0)
+        method = make_method("pomdp_delay")
+        method.reset(EpisodeContext(cfg, sc, model, 0.1, 5))
+        space = method.space
+        filt = BeliefFilter.from_config(cfg, model, space)
+        joint = np.zeros_like(filt.joint)
+        c = int(rng.integers(1, space.T_D_steps + 1))
+        for m in (BLIND, SAFE, Mode(Kind.DELAY, c, Kind.BLIND, Kind.SAFE)):
+            joint[:, space.index[m]] += rng.dirichlet(np.ones(7)) * rng.uniform(0.2, 1.0)
+        filt._set_joint(joint / joint.sum())
+        li, gap, v_lead = scene.leader()
+        obs = Observation(t, scene, li, gap, v_lead, 1.0, None)
+        method.decide(obs, filt)
+        risk = np.array([method.last_decision()[f"risk_{w}"] for w in WARNINGS])
+        u_mask = method.delay.u_mask
+        want = np.zeros(len(WARNINGS))
+        for wt, pred in method.worlds(obs):
+            num, den = np.zeros(len(WARNINGS)), 0.0
+            for k in method._decel_points(filt):
+                b, a_dec = filt.joint[k], float(filt.brake_grid[k])
+                floor_k = floor * filt.decel_weights[k]
+                ref = _reference(risk_cfg, model, method.search.transition, a_dec)
+                for r in np.flatnonzero(~u_mask & (b >= floor_k)):
+                    *_, seq = method.search.evaluate(scene.ego_s, scene.ego_v, pred, [int(r)],
+                                                     scene.ego_a, [a_dec])
+                    num += b[r] * sequence_risks(ref, space.modes[r], scene, pred, seq[0])
+                    den += b[r]
+                unobserved = [(space.modes[j], float(b[j]))
+                              for j in np.flatnonzero(u_mask & (b >= floor_k))]
+                *_, plans = method.delay.evaluate(
+                    scene.ego_s, scene.ego_v, pred, b, np.zeros_like(b), floor_k, scene.ego_a,
+                    method.search.param_rows(1, [a_dec]))
+                seqs = [tuple(WarningLevel(max(int(w), 0)) for w in row) for row in plans]
+                if unobserved:
+                    num += -exhaustive_unobserved(ref, unobserved, scene.ego_s, scene.ego_v,
+                                                  pred, seqs, a0=scene.ego_a)
+                    den += sum(p for _, p in unobserved)
+            want += wt * num / den
+        np.testing.assert_allclose(risk, want, rtol=1e-9, atol=1e-12, err_msg=f"scene {i}")
+        risky += int(np.any((want > 1e-9) & (want < 1.0 - 1e-9)))
+    assert risky >= 2
