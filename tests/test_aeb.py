@@ -13,7 +13,7 @@ from warnsim.config import load_config
 from warnsim.episode import resolve_config, run_episode
 from warnsim.methods import EpisodeContext, make_method
 from warnsim.methods.simple import Schedule
-from warnsim.planner.prediction import make_predictor
+from warnsim.planner.predictors import make_predictor
 from warnsim.rewards import trajectory_reward
 from warnsim.scenario import load_scenario
 from warnsim.warning import WarningLevel

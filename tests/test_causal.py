@@ -129,7 +129,7 @@ def test_it_cannot_read_the_script() -> None:
         assert wa == wb
         np.testing.assert_array_equal(pa.front, pb.front)
     # the oracle, which reads the script, tells them apart
-    from warnsim.planner.prediction import make_predictor
+    from warnsim.planner.predictors import make_predictor
 
     oa = make_predictor("oracle", a).predict(s, s.t, 20, DT)
     ob = make_predictor("oracle", b).predict(s, s.t, 20, DT)

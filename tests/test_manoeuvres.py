@@ -15,7 +15,8 @@ from reference_oracle import ReferenceOracle
 from scenes import scenario_copy
 
 from warnsim.config import ConfigError
-from warnsim.planner.prediction import Oracle, make_predictor
+from warnsim.planner.prediction import Oracle
+from warnsim.planner.predictors import make_predictor
 from warnsim.scenario import DangerousSpec, Manoeuvre, Scenario, Script, load_scenario
 from warnsim.scene import Scene
 from warnsim.script import ScriptRunner

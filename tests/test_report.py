@@ -352,8 +352,8 @@ def test_a_null_grid_value_is_a_grid_point_of_its_own() -> None:
     import pandas as pd
 
     from warnsim.protocols import _same
-    from warnsim.report import _grid_rows, same
-    from warnsim.robustness import label
+    from warnsim.report import _grid_rows
+    from warnsim.report_common import label, same
 
     col = pd.Series([float("nan"), 1e-4, float("nan")])
     assert same(col, float("nan")).tolist() == [True, False, True]

@@ -21,7 +21,7 @@ from warnsim.methods.base import EpisodeContext, Observation
 from warnsim.methods.planners import choose
 from warnsim.modes import BLIND, SAFE, Kind, Mode, ModeSpace, brake
 from warnsim.planner.delay import DelayAwareSearch
-from warnsim.planner.prediction import make_predictor
+from warnsim.planner.predictors import make_predictor
 from warnsim.planner.search import TreeSearch
 from warnsim.transition import TransitionModel
 from warnsim.warning import WARNINGS, WarningLevel

@@ -14,7 +14,7 @@ from warnsim.config import load_config
 from warnsim.driver import DriverModel
 from warnsim.modes import BLIND, SAFE, Kind, Mode, ModeSpace, brake
 from warnsim.planner.delay import DelayAwareSearch
-from warnsim.planner.prediction import make_predictor
+from warnsim.planner.predictors import make_predictor
 from warnsim.planner.search import TreeSearch
 from warnsim.transition import TransitionModel
 from warnsim.warning import WarningLevel

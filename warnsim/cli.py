@@ -188,7 +188,7 @@ def _check_display() -> None:
 
 def _episode_timeout(ns: argparse.Namespace) -> float | None:
     """``--episode-timeout S``: a finite number of seconds > 0, or None (no timeout); the
-    rule is :func:`warnsim.sweep.check_timeout`'s."""
+    rule is :func:`warnsim.deadline.check_timeout`'s."""
     from warnsim.sweep import check_timeout
 
     try:

@@ -164,7 +164,7 @@ def protocol_markdown(summary: pd.DataFrame, grid_keys: list[str], title: str) -
              "Pass rate over the drivers of each case (passed / counted; collisions that a "
              "take-over at the hazard's onset could not avoid either are excused and not "
              "counted). Below each table: the failures, by reason.", ""]
-    from warnsim.report import point_label, same
+    from warnsim.report_common import point_label, same
 
     points = summary[grid_keys].drop_duplicates().itertuples(index=False) if grid_keys \
         else [()]

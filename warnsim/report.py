@@ -25,12 +25,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from warnsim.report_common import Z95, label, point_label, same
+
 BASELINES = ("ttc", "rule", "ttc_reissue", "rule_reissue")
 REQUIRED_COLUMNS = ("scenario", "method", "d_gap", "seed", "collided", "reward_traj",
                     "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover",
                     "first_warning_time", "min_ttc", "max_decel", "max_jerk")
 FIG7_DRIVERS = 40
-Z95 = 1.959963984540054
 
 SUMMARY_COLUMNS = [
     "reward_mean", "reward_std", "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover",
@@ -147,28 +148,9 @@ def grid_columns(summary: pd.DataFrame) -> list[str]:
     return [c for c in summary.columns if "." in c]
 
 
-def same(column: pd.Series, value: Any) -> np.ndarray:
-    """``column == value`` as a boolean array, with a null value (a grid's ``null``: NaN in
-    the CSV) equal to itself."""
-    if pd.isna(value):
-        return column.isna().to_numpy()
-    return (column == value).to_numpy()
-
-
-def point_label(point: Any, grid_keys: list[str] | None = None) -> str:
-    """A grid point as text, ``key = value, ...`` (a population as ``normal(0.9, 0.15)``);
-    ``point`` is ``((key, value), ...)`` or the values of ``grid_keys`` in order."""
-    from warnsim.robustness import label
-
-    pairs = zip(grid_keys, point, strict=True) if grid_keys is not None else point
-    return ", ".join(f"{k} = {label(v)}" for k, v in pairs)
-
-
 def summary_markdown(summary: pd.DataFrame, title: str) -> str:
     """The summary as Markdown: one table per scenario, and the paper's tables beside ours.
     An experiment's grid keys are columns after ``d_gap`` (one row per grid point)."""
-    from warnsim.robustness import label
-
     grid_keys = grid_columns(summary)
 
     def cell(r: Any) -> list[str]:
@@ -221,8 +203,6 @@ def paper_comparison(summary: pd.DataFrame) -> str:
     """Tables II and III of the paper beside ours, cell by cell (ours: re-issuing baselines
     under the paper's names, escalating ones separately); with a grid, one row per grid
     point (its keys as columns)."""
-    from warnsim.robustness import label
-
     grid_keys = grid_columns(summary)
     ours = {(r.scenario, float(r.d_gap), r.method, tuple(str(r[k]) for k in grid_keys)): r
             for _, r in summary.iterrows()}

@@ -10,7 +10,6 @@ deceleration limit. ``warnsim report`` writes ``robustness.csv``, ``robustness.m
 
 from __future__ import annotations
 
-import ast
 import math
 import os
 from pathlib import Path
@@ -18,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from warnsim.report import Z95, same
+from warnsim.report_common import Z95, label, same
 
 
 def wilson(k: float, n: int) -> tuple[float, float]:
@@ -37,25 +36,6 @@ def _mean_ci(x: pd.Series) -> tuple[float, float, float]:
     m = float(v.mean())
     half = Z95 * float(v.std(ddof=1)) / math.sqrt(len(v)) if len(v) > 1 else 0.0
     return m, m - half, m + half
-
-
-def label(value: object) -> str:
-    """A short text for a grid value (a population mapping as ``normal(0.9, 0.15)``; a null
-    value, NaN in the CSV, as ``null``)."""
-    if value is None or (isinstance(value, float) and math.isnan(value)) or str(value) in (
-            "nan", "None", "<NA>"):
-        return "null"
-    text = str(value)
-    try:
-        v = ast.literal_eval(text)
-    except (ValueError, SyntaxError):
-        return text
-    if isinstance(v, dict) and "dist" in v:
-        d = v["dist"]
-        first = {"normal": ("mean", "std"), "lognormal": ("median", "sigma"),
-                 "uniform": ("low", "high"), "fixed": ("value",)}.get(d, ())
-        return f"{d}({', '.join(f'{v[k]:g}' for k in first if k in v)})"
-    return text
 
 
 def mismatch_table(episodes: pd.DataFrame, grid_keys: list[str], by: list[str]

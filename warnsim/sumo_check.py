@@ -63,7 +63,7 @@ from xml.etree import ElementTree
 
 from warnsim.config import ConfigError
 from warnsim.network import DEMAND_TAGS, Road
-from warnsim.scenario import MAX_SPEED, FlowSpec, Scenario
+from warnsim.scenario_spec import MAX_SPEED, FlowSpec, Scenario
 
 DRY_RUN_TIMEOUT = 300.0
 """s: a dry run longer than this is reported as an error rather than waited for."""

@@ -64,7 +64,7 @@ import libsumo
 import numpy as np
 
 from warnsim.network import ROUTE_ID, Road, read_road
-from warnsim.scenario import MAX_SPEED, Placement, Scenario, VehicleType, placements
+from warnsim.scenario_spec import MAX_SPEED, Placement, Scenario, VehicleType, placements
 from warnsim.scene import DANGEROUS, EGO, Scene, trigger_view
 from warnsim.script import ScriptRunner
 

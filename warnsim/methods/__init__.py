@@ -238,12 +238,12 @@ def make_method(spec: str, base: Path | None = None, *, timeout: float | None = 
     """A fresh method instance; an unknown name is an error listing the known ones. A
     plug-in's constructor that raises is a :class:`MethodError` (hook ``__init__``). With
     ``timeout`` (s, ``--episode-timeout``) importing a plug-in and constructing it must end
-    within it (:func:`warnsim.sweep.episode_deadline`: a loop inside compiled code is not
+    within it (:func:`warnsim.deadline.episode_deadline`: a loop inside compiled code is not
     reached), else a :class:`ConfigError` with source ``--method``; without it nothing is
     bounded."""
     if timeout is None:
         return _make_method(spec, base, **options)
-    from warnsim.sweep import EpisodeTimeout, episode_deadline
+    from warnsim.deadline import EpisodeTimeout, episode_deadline
 
     try:
         with episode_deadline(timeout):

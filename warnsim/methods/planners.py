@@ -15,7 +15,8 @@ from warnsim.methods.base import EpisodeContext, Observation, WarningMethod
 from warnsim.modes import BLIND, Kind, Mode, ModeSpace
 from warnsim.planner.causal import HYPOTHESES, CausalSettings
 from warnsim.planner.delay import DelayAwareSearch, check_delay_lag
-from warnsim.planner.prediction import Prediction, Predictor, make_predictor
+from warnsim.planner.prediction import Prediction, Predictor
+from warnsim.planner.predictors import make_predictor
 from warnsim.planner.search import TreeSearch
 from warnsim.scenario import Scenario
 from warnsim.scene import Scene

@@ -25,16 +25,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from warnsim.planner import oracle_kernel
 from warnsim.scenario import Scenario
 from warnsim.scene import DANGEROUS, Scene
-
-if TYPE_CHECKING:
-    from warnsim.planner.causal import CausalSettings
 
 
 @dataclass(frozen=True)
@@ -242,22 +238,3 @@ class Oracle(Predictor):
             scene.width[idx], runner, man, n_man, states, vtype, float(scene.ego_s),
             float(scene.ego_v), int(self.sc.ego.lane), float(scene.ego_lane_y), lane_ys,
             float(self._lat_rate))
-
-
-def make_predictor(name: str, scenario: Scenario, causal: CausalSettings | None = None,
-                   step_length: float = 0.1) -> Predictor:
-    """A predictor by name; only the ``oracle`` is handed the scenario."""
-    if name == "causal":
-        from warnsim.planner.causal import CausalPredictor
-
-        if causal is None:
-            raise ValueError("the causal predictor needs its settings (causal.*)")
-        return CausalPredictor(causal, step_length)
-    if name == "oracle":
-        return Oracle(scenario)
-    if name == "constant_velocity":
-        return ConstantVelocity()
-    if name == "constant_acceleration":
-        return ConstantAcceleration()
-    raise ValueError(f"unknown predictor {name!r}; allowed: oracle, causal, "
-                     "constant_velocity, constant_acceleration")
