@@ -3,7 +3,7 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup run test lint protocols paper-causal robustness networks perception \
+.PHONY: setup run test test-fast lint protocols paper-causal robustness networks perception \
 	perception-degraded driver-monitoring aeb-layer aeb-layer-paper robustness-tight
 
 setup: $(VENV)/.installed
@@ -40,3 +40,8 @@ lint: setup
 
 test: setup lint
 	$(BIN)/pytest
+
+# A quick subset (about 40 s here): every test module not marked slow. `make test` is the
+# whole suite, and what CI runs.
+test-fast: setup lint
+	$(BIN)/pytest -m "not slow"

@@ -32,6 +32,8 @@ import pytest
 
 from warnsim.cli import main
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "sumo_scenarios" / "hard_brake" / "scenario.yaml"
 SMOKE = ROOT / "runners" / "smoke.yaml"

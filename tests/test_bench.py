@@ -14,6 +14,8 @@ from warnsim.bench import bench_episode, bench_planner
 from warnsim.cli import main
 from warnsim.warning import WarningLevel
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 
 def _ordered(stats: dict) -> None:
     assert 0.0 < stats["min_ms"] <= stats["p50_ms"] <= stats["p90_ms"], stats

@@ -22,6 +22,8 @@ from warnsim.config import ConfigError
 from warnsim.experiment import load_experiment
 from warnsim.sweep import sweep
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO_DIR = ROOT / "sumo_scenarios" / "hard_brake"
 DATA = ROOT / "tests" / "data" / "review2"

@@ -28,6 +28,8 @@ from warnsim.methods import METHODS
 from warnsim.scenario import Scenario, load_scenario
 from warnsim.sweep import check_experiment
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 ROOT = Path(__file__).resolve().parents[1]
 def property_test(n: int) -> settings:
     """Seeded (derandomized) settings with ``n`` cases; no example database on disk."""

@@ -18,6 +18,8 @@ from warnsim.methods import METHODS, make_method
 from warnsim.scenario import load_scenario
 from warnsim.sumo_world import SumoWorld, sumo_binary
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 ALONE = {"aeb.independent": False}
 """The warning system alone: no independent AEB layer (``aeb.independent``) to save the
 unwarned driver."""

@@ -16,6 +16,8 @@ from warnsim.modes import BLIND, Mode
 from warnsim.scenario import load_scenario
 from warnsim.warning import WarningLevel
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 ROOT = Path(__file__).resolve().parents[1]
 SCEN = {n: load_scenario(ROOT / "sumo_scenarios" / n / "scenario.yaml")
         for n in ("hard_brake", "cut_in")}

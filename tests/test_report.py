@@ -14,6 +14,8 @@ from warnsim.cli import main
 from warnsim.experiment import load_experiment
 from warnsim.sweep import sweep
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

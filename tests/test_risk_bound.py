@@ -26,6 +26,8 @@ from warnsim.planner.search import TreeSearch
 from warnsim.transition import TransitionModel
 from warnsim.warning import WARNINGS, WarningLevel
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 RISK_ONLY = {"reward.w_v": 0.0, "reward.w_acc": 0.0, "planner.collision_penalty": 1.0,
              "planner.discount": 1.0, "planner.takeover_cost": 0.0,
              **{f"reward.warning_cost.{w}": 0.0 for w in WARNINGS}}

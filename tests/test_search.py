@@ -19,6 +19,8 @@ from warnsim.planner.search import TreeSearch
 from warnsim.transition import TransitionModel
 from warnsim.warning import WarningLevel
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 PREDICTORS = ("oracle", "constant_velocity", "constant_acceleration")
 
 

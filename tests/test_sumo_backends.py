@@ -15,6 +15,8 @@ from warnsim.experiment import load_experiment
 from warnsim.methods import METHODS
 from warnsim.sweep import sweep
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = {n: str(ROOT / "sumo_scenarios" / n / "scenario.yaml")
              for n in ("hard_brake", "cut_in")}

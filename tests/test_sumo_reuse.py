@@ -20,6 +20,8 @@ from warnsim.scenario import load_scenario
 from warnsim.sumo_world import SumoError, SumoWorld, release_shared
 from warnsim.warning import WarningLevel
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 ROOT = Path(__file__).resolve().parents[1]
 SC = ROOT / "sumo_scenarios"
 PAPER = {n: SC / n / "scenario.yaml" for n in ("hard_brake", "cut_in")}

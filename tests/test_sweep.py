@@ -22,6 +22,8 @@ from warnsim.experiment import EpisodeSpec, Experiment, load_experiment
 from warnsim.methods import METHODS
 from warnsim.sweep import sweep
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 ROOT = Path(__file__).resolve().parents[1]
 SMOKE = ROOT / "runners" / "smoke.yaml"
 

@@ -26,6 +26,8 @@ from warnsim.experiment import load_experiment
 from warnsim.methods import METHODS
 from warnsim.sweep import LOCK, EpisodeTimeout, episode_deadline, sweep
 
+pytestmark = pytest.mark.slow  # left out of `make test-fast`
+
 ROOT = Path(__file__).resolve().parents[1]
 PLUG = ROOT / "tests" / "plugins" / "hang.py"
 SCENARIO = ROOT / "sumo_scenarios" / "hard_brake" / "scenario.yaml"
