@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from warnsim.modes import BLIND, SAFE, Kind, Mode, ModeSpace, brake
 from warnsim.scenario import DangerousSpec, Manoeuvre, Scenario, Script
 from warnsim.scene import Scene
 
@@ -57,3 +58,22 @@ def random_scene(rng: np.random.Generator, gap_max: float = 30.0
     sc = Scenario(dangerous=DangerousSpec(speed=v_d, lane=1 if cut_in else 0, d_gap=gap,
                                           vtype="car", manoeuvres=Script((man,))))
     return scene, sc, t
+
+
+def unobserved_belief(rng: np.random.Generator, space: ModeSpace):
+    """A random belief of the delay-aware spine's worlds: BLIND, a pending DELAY(BLIND->SAFE)
+    and DELAY(BLIND->BRAKE) (clocks up to ``T_D``), and SAFE and a fresh BRAKE whose delay has
+    just expired. Returns (the unobserved worlds, the just-expired ones, each as (mode,
+    mass), the belief vector, the just-expired vector)."""
+    c1, c2 = (int(c) for c in rng.integers(1, space.T_D_steps + 1, size=2))
+    worlds = [(BLIND, float(rng.uniform(0.05, 0.6))),
+              (Mode(Kind.DELAY, c1, Kind.BLIND, Kind.SAFE), float(rng.uniform(0, 0.3))),
+              (Mode(Kind.DELAY, c2, Kind.BLIND, Kind.BRAKE), float(rng.uniform(0, 0.2)))]
+    just = [(SAFE, float(rng.uniform(0, 0.2))),
+            (brake(space.T_R_steps), float(rng.uniform(0, 0.1)))]
+    belief, expired = np.zeros(len(space)), np.zeros(len(space))
+    for m, p in worlds + just:
+        belief[space.index[m]] += p
+    for m, p in just:
+        expired[space.index[m]] += p
+    return worlds, just, belief, expired

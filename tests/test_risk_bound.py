@@ -11,7 +11,7 @@ import dataclasses
 import numpy as np
 import pytest
 from reference_search import ReferenceSearch, exhaustive_unobserved
-from scenes import random_scene
+from scenes import random_scene, unobserved_belief
 
 from warnsim.config import DEFAULT_MAX_COLLISION_RISK, load_config
 from warnsim.driver import DriverModel
@@ -104,16 +104,7 @@ def test_delay_aware_risk_equals_a_brute_force_count() -> None:
     for i in range(12):
         scene, sc, t = random_scene(rng, gap_max=12.0)
         pred = make_predictor("oracle", sc).predict(scene, t, 15, 0.1)
-        c1, c2 = (int(c) for c in rng.integers(1, 11, size=2))
-        worlds = [(BLIND, float(rng.uniform(0.05, 0.6))),
-                  (Mode(Kind.DELAY, c1, Kind.BLIND, Kind.SAFE), float(rng.uniform(0, 0.3))),
-                  (Mode(Kind.DELAY, c2, Kind.BLIND, Kind.BRAKE), float(rng.uniform(0, 0.2)))]
-        just = [(SAFE, float(rng.uniform(0, 0.2))), (brake(10), float(rng.uniform(0, 0.1)))]
-        belief, expired = np.zeros(len(space)), np.zeros(len(space))
-        for m, p in worlds + just:
-            belief[space.index[m]] += p
-        for m, p in just:
-            expired[space.index[m]] += p
+        worlds, just, belief, expired = unobserved_belief(rng, space)
         a_dec = -float(rng.uniform(2.0, 9.0))
         _, mass, _, risk, plans = delay.evaluate(scene.ego_s, scene.ego_v, pred, belief, expired,
                                               0.0, scene.ego_a, fast.param_rows(1, [a_dec]))

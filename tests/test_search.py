@@ -8,11 +8,11 @@ import dataclasses
 import numpy as np
 import pytest
 from reference_search import ReferenceSearch, exhaustive_unobserved
-from scenes import random_scene
+from scenes import random_scene, unobserved_belief
 
 from warnsim.config import load_config
 from warnsim.driver import DriverModel
-from warnsim.modes import BLIND, SAFE, Kind, Mode, ModeSpace, brake
+from warnsim.modes import BLIND, ModeSpace
 from warnsim.planner.delay import DelayAwareSearch
 from warnsim.planner.predictors import make_predictor
 from warnsim.planner.search import TreeSearch
@@ -108,16 +108,7 @@ def test_delay_aware_dynamic_program_equals_exhaustive_search(horizon, T_D_steps
     rng = np.random.default_rng(T_D_steps + horizon)
     for i in range(n):
         scene, pred = dangerous_scene(rng, horizon)
-        c1, c2 = (int(c) for c in rng.integers(1, T_D_steps + 1, size=2))
-        worlds = [(BLIND, float(rng.uniform(0.05, 0.6))),
-                  (Mode(Kind.DELAY, c1, Kind.BLIND, Kind.SAFE), float(rng.uniform(0, 0.3))),
-                  (Mode(Kind.DELAY, c2, Kind.BLIND, Kind.BRAKE), float(rng.uniform(0, 0.2)))]
-        just = [(SAFE, float(rng.uniform(0, 0.2))), (brake(10), float(rng.uniform(0, 0.1)))]
-        belief, expired = np.zeros(len(space)), np.zeros(len(space))
-        for m, p in worlds + just:
-            belief[space.index[m]] += p
-        for m, p in just:
-            expired[space.index[m]] += p
+        worlds, just, belief, expired = unobserved_belief(rng, space)
         q_dp, mass, plans = delay.q_values(scene.ego_s, scene.ego_v, pred, belief, expired, 0.0,
                                            scene.ego_a)
         q_all = exhaustive_unobserved(ref, worlds + just, scene.ego_s, scene.ego_v, pred,

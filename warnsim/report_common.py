@@ -5,7 +5,6 @@ none (so no report imports another's back)."""
 from __future__ import annotations
 
 import ast
-import math
 from typing import Any
 
 import numpy as np
@@ -18,8 +17,7 @@ Z95 = 1.959963984540054
 def label(value: object) -> str:
     """A short text for a grid value (a population mapping as ``normal(0.9, 0.15)``; a null
     value, NaN in the CSV, as ``null``)."""
-    if value is None or (isinstance(value, float) and math.isnan(value)) or str(value) in (
-            "nan", "None", "<NA>"):
+    if value is None or str(value) in ("nan", "None", "<NA>"):  # NaN's text is "nan"
         return "null"
     text = str(value)
     try:

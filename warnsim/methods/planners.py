@@ -104,20 +104,18 @@ class PlannerMethod(WarningMethod):
         return q_sum, self._labels(roots), weights, plan, risk_sum
 
     def _rows(self, roots: list[int], weights: np.ndarray, belief: BeliefFilter
-              ) -> tuple[list[int], np.ndarray, list[float] | None]:
-        """The root rows to search: ``roots`` as they are (one deceleration: the model's), or
-        each root mode once per deceleration point kept (:meth:`_decel_points`), weighted by
-        its root weight times the point's belief given the mode. Returns (rows' modes, their
-        weights, their BRAKE accelerations or ``None``)."""
-        if not belief.learns_driver:
-            return roots, weights, None
+              ) -> tuple[list[int], np.ndarray, list[float]]:
+        """The root rows to search: each root mode once per deceleration point kept
+        (:meth:`_decel_points`; one point, the model's ``a_decelerate``, when the belief
+        does not learn it), weighted by its root weight times the point's belief given the
+        mode. Returns (rows' modes, their weights, their BRAKE accelerations)."""
         keep = self._decel_points(belief)
-        joint, marginal = belief.joint, belief.belief
+        joint, marginal = belief.joint_view()[0], belief.belief
         rows: list[int] = []
         row_w: list[float] = []
         brake: list[float] = []
         for i, w in zip(roots, weights, strict=True):
-            given = (joint[keep, i] / marginal[i] if marginal[i] > 0.0  # type: ignore[index]
+            given = (joint[keep, i] / marginal[i] if marginal[i] > 0.0
                      else belief.decel_weights[keep])
             if not given.sum() > 0.0:  # the mode's mass lies on points left out
                 given = belief.decel_weights[keep]
@@ -247,8 +245,6 @@ class DelayAwarePOMDP(ApproximatePOMDP):
         point (a mode is kept where its share given the point is at least the floor)."""
         floor = self.cfg.planner.belief_floor
         joint, expired = belief.joint_view()
-        learns = belief.learns_driver
-        points = self._decel_points(belief) if learns else np.zeros(1, dtype=np.intp)
         rows: list[int] = []
         row_w: list[np.ndarray] = []
         brake: list[float] = []
@@ -257,32 +253,30 @@ class DelayAwarePOMDP(ApproximatePOMDP):
         mass_u = 0.0
         plans = None
         heaviest = -1.0
-        for k in points:
+        for k in self._decel_points(belief):  # one point, the model's, without learning
             b, e = joint[k], expired[k]
-            floor_k = floor * belief.decel_weights[k] if learns else floor
+            floor_k = floor * belief.decel_weights[k]
             observed = np.where(self.delay.u_mask, 0.0, b - e)
             roots_k = [int(i) for i in np.flatnonzero(observed >= floor_k)]
             rows += roots_k
             row_w.append(observed[roots_k])
             brake += [float(belief.brake_grid[k])] * len(roots_k)
-            params = self.search.param_rows(1, [float(belief.brake_grid[k])]) if learns \
-                else None
             q_k, mass_k, plans_k, risk_k, _ = self.delay.evaluate(
-                obs.scene.ego_s, obs.scene.ego_v, pred, b, e, floor_k, obs.scene.ego_a, params,
+                obs.scene.ego_s, obs.scene.ego_v, pred, b, e, floor_k, obs.scene.ego_a,
+                self.search.param_rows(1, [float(belief.brake_grid[k])]),
                 with_risk=self.cfg.planner.max_collision_risk is not None)
-            q_u = q_u + q_k if learns else q_k
-            risk_u = risk_u + risk_k if learns else risk_k
+            q_u += q_k
+            risk_u += risk_k
             mass_u += mass_k
             if mass_k > heaviest:
                 heaviest, plans = mass_k, plans_k
-        weights = np.concatenate(row_w) if learns else row_w[0]
+        weights = np.concatenate(row_w)
         q = np.zeros(len(WARNINGS))
         risk = np.zeros(len(WARNINGS))
         tree_plan = ""
         if rows:
             q_obs, seqs, risk_obs, _ = self.search.evaluate(
-                obs.scene.ego_s, obs.scene.ego_v, pred, rows, obs.scene.ego_a,
-                brake if learns else None)
+                obs.scene.ego_s, obs.scene.ego_v, pred, rows, obs.scene.ego_a, brake)
             q += weights @ q_obs
             risk += weights @ risk_obs
             tree_plan = " ".join(WARNINGS[i] for i in seqs[int(np.argmax(weights))])
@@ -294,12 +288,11 @@ class DelayAwarePOMDP(ApproximatePOMDP):
         # the plan: the optimal spine sequence that starts with the chosen warning
         plan = " ".join(WARNINGS[w] for w in plans[int(np.argmax(q))] if w >= 0) \
             if mass_u > 0.0 and plans is not None else tree_plan
-        if learns:  # the log shows the mode marginal
-            marginal = np.where(self.delay.u_mask, 0.0, belief.belief - belief.just_expired)
-            roots = [int(i) for i in np.flatnonzero(marginal >= floor)]
-            return q, [*self._labels(roots), "UNOBSERVED"], np.append(marginal[roots], mass_u), \
-                plan, risk
-        return q, [*self._labels(rows), "UNOBSERVED"], np.append(weights, mass_u), plan, risk
+        # the log shows the mode marginal
+        marginal = np.where(self.delay.u_mask, 0.0, belief.belief - belief.just_expired)
+        roots = [int(i) for i in np.flatnonzero(marginal >= floor)]
+        return q, [*self._labels(roots), "UNOBSERVED"], np.append(marginal[roots], mass_u), \
+            plan, risk
 
 
 @functools.lru_cache(maxsize=16)

@@ -424,12 +424,12 @@ class DelayAwareSearch:
                 clocks.append(0)
                 rows.append(self.delays[0] if len(self.delays) else i)
                 afters.append(i)
-        credit = returns[n_grid:]
+        credit = returns[n_grid:].astype(float)
         root = (masses.astype(float), np.array(clocks, dtype=np.int64),
                 np.array(rows, dtype=np.int64), np.array(afters, dtype=np.int64))
         q, plans = delay_dp(r_b, alive, g, s.matrices, self.blind, self.takeover_target,
                             self.delays, self.delay_after, sp.T_D_steps, s.every, s.costs,
-                            s.gamma, q0, *root, credit.astype(float))
+                            s.gamma, q0, *root, credit)
         if not with_risk:
             return q, total, plans, np.zeros(N_W), plans
         # the best plans without a later take-over, then each one's collision probability:
@@ -438,7 +438,7 @@ class DelayAwareSearch:
         no_takeover[-1] = -NO_TAKEOVER
         _, warn_plans = delay_dp(r_b, alive, g, s.matrices, self.blind, self.takeover_target,
                                  self.delays, self.delay_after, sp.T_D_steps, s.every,
-                                 no_takeover, s.gamma, q0, *root, credit.astype(float))
+                                 no_takeover, s.gamma, q0, *root, credit)
         hit_b = np.zeros(H)
         if c >= 0:
             hit_b[c // s.every] = -1.0
