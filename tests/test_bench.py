@@ -9,9 +9,9 @@ import json
 
 import pytest
 
-from warnsim import sumo_world
 from warnsim.bench import bench_episode, bench_planner
 from warnsim.cli import main
+from warnsim.sumo import shared as sumo_shared
 from warnsim.warning import WarningLevel
 
 pytestmark = pytest.mark.slow  # left out of `make test-fast`
@@ -41,7 +41,7 @@ def test_bench_episode_measures_what_it_names() -> None:
     assert res["fresh_vs_shared"] == p50["fresh_full"] / p50["full"]
     assert res["traci_vs_libsumo"] == p50["traci_full"] / p50["full"]
     assert res["episodes_per_s_full"] == 1e3 / p50["full"]
-    assert sumo_world._SharedSimulation.current is None  # released for the bare SUMO runs
+    assert sumo_shared.SharedSimulation.current is None  # released for the bare SUMO runs
 
 
 def test_bench_planner_reports_the_oracle_alone(capsys) -> None:  # type: ignore[no-untyped-def]

@@ -19,7 +19,7 @@ from warnsim.methods.planners import causal_settings
 from warnsim.planner.causal import HYPOTHESES, CausalPredictor, kf_step
 from warnsim.scenario import Scenario, load_scenario
 from warnsim.scene import Scene
-from warnsim.sumo_world import SumoWorld
+from warnsim.sumo.world import SumoWorld
 
 ROOT = Path(__file__).resolve().parents[1]
 HARD_BRAKE = ROOT / "sumo_scenarios" / "hard_brake" / "scenario.yaml"

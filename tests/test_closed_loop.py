@@ -18,7 +18,7 @@ from warnsim.episode import run_episode
 from warnsim.methods import MethodError, make_method
 from warnsim.methods.base import WarningMethod
 from warnsim.scenario import Scenario, load_scenario
-from warnsim.sumo_world import SumoWorld
+from warnsim.sumo.world import SumoWorld
 from warnsim.warning import WarningLevel
 
 ALONE = {"aeb.independent": False}

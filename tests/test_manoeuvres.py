@@ -20,7 +20,7 @@ from warnsim.planner.predictors import make_predictor
 from warnsim.scenario import DangerousSpec, Manoeuvre, Scenario, Script, load_scenario
 from warnsim.scene import Scene
 from warnsim.script import ScriptRunner
-from warnsim.sumo_world import SumoWorld
+from warnsim.sumo.world import SumoWorld
 
 ROOT = Path(__file__).resolve().parents[1]
 HARD_BRAKE = ROOT / "sumo_scenarios" / "hard_brake" / "scenario.yaml"

@@ -16,7 +16,8 @@ from warnsim.config import ConfigError, load_config, to_plain
 from warnsim.episode import run_episode
 from warnsim.methods import METHODS, make_method
 from warnsim.scenario import load_scenario
-from warnsim.sumo_world import SumoWorld, sumo_binary
+from warnsim.sumo.launch import sumo_binary
+from warnsim.sumo.world import SumoWorld
 
 pytestmark = pytest.mark.slow  # left out of `make test-fast`
 

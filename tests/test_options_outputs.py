@@ -191,7 +191,7 @@ def test_a_sumo_binary_that_cannot_start_is_a_sumo_error(tmp_path: Path, monkeyp
     it, exit 1 (a SUMO of its own, ``--sumo-output``: never a shared one already running)."""
     fake = tmp_path / "sumo"
     fake.write_text("not a program\n")
-    monkeypatch.setattr("warnsim.sumo_world.sumo_binary", lambda gui=False: str(fake))
+    monkeypatch.setattr("warnsim.sumo.launch.sumo_binary", lambda gui=False: str(fake))
     assert main(["run", SCENARIO, "--method", "none", "--backend", "traci",
                  "--sumo-output", "fcd", "--out", str(tmp_path / "o")]) == 1
     err = _one_line(capsys, "warnsim: SUMO error: ")

@@ -15,7 +15,7 @@ from warnsim.config import load_config
 from warnsim.episode import run_episode
 from warnsim.experiment import load_experiment
 from warnsim.methods import METHODS, make_method
-from warnsim.protocols import failure_reasons
+from warnsim.report.protocols import failure_reasons
 from warnsim.scenario import Criteria, family_cases, load_scenario
 from warnsim.sweep import sweep
 

@@ -78,7 +78,7 @@ def test_markdown_and_figures_are_written(swept: Path) -> None:
 def test_figures_show_one_grid_point(swept: Path) -> None:
     """Figs. 6 and 7 re-run (or read) episodes of the experiment's first grid point only:
     the smoke grid has two T_D values, each with 4 drivers per method."""
-    from warnsim.report import _episode_steps
+    from warnsim.report.figures import episode_steps as _episode_steps
 
     frames = _episode_steps(swept / "experiment.yaml", swept, "hard_brake", 13.5, "pomdp",
                             range(40))
@@ -353,9 +353,9 @@ def test_a_null_grid_value_is_a_grid_point_of_its_own() -> None:
     ``None`` and read back NaN: the reports match it to itself and label it ``null``."""
     import pandas as pd
 
-    from warnsim.protocols import _same
-    from warnsim.report import _grid_rows
-    from warnsim.report_common import label, same
+    from warnsim.report.common import label, same
+    from warnsim.report.figures import _grid_rows
+    from warnsim.report.protocols import _same
 
     col = pd.Series([float("nan"), 1e-4, float("nan")])
     assert same(col, float("nan")).tolist() == [True, False, True]

@@ -24,7 +24,7 @@ from warnsim.sensors import (
     SensorParams,
     TrackerParams,
 )
-from warnsim.sumo_world import SumoWorld
+from warnsim.sumo.world import SumoWorld
 
 ROOT = Path(__file__).resolve().parents[1]
 DT = 0.1

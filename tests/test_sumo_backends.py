@@ -104,7 +104,8 @@ def test_the_gui_runs_sumo_gui_over_traci(tmp_path: Path, monkeypatch) -> None:
     import subprocess
 
     from warnsim.scenario import load_scenario
-    from warnsim.sumo_world import SumoError, SumoWorld, sumo_binary
+    from warnsim.sumo.launch import SumoError, sumo_binary
+    from warnsim.sumo.world import SumoWorld
 
     assert Path(sumo_binary(gui=True)).name == "sumo-gui"
     assert Path(sumo_binary(gui=True)).is_file()
@@ -156,7 +157,7 @@ def test_sumo_refusing_its_start_over_traci_is_a_sumo_error(tmp_path: Path) -> N
     from warnsim.episode import run_episode
     from warnsim.methods import make_method
     from warnsim.scenario import load_scenario
-    from warnsim.sumo_world import SumoError
+    from warnsim.sumo.launch import SumoError
 
     missing = tmp_path / "no" / "fcd.xml"
     for backend in ("libsumo", "traci"):

@@ -1,4 +1,4 @@
-"""SUMO asked at load time (:mod:`warnsim.sumo_check`): once per distinct traffic, nothing
+"""SUMO asked at load time (:mod:`warnsim.sumo.check`): once per distinct traffic, nothing
 for scenarios without any, the same verdicts with libsumo in place of the ``sumo`` binary,
 by the files' content, and without disturbing the process's own simulation. The bad inputs
 themselves are rows of ``tests/test_bad_inputs.py`` (issue 24: SUMO at load time)."""
@@ -10,16 +10,18 @@ from pathlib import Path
 
 import pytest
 
-from warnsim import sumo_check, sumo_world
 from warnsim.config import ConfigError
-from warnsim.network import read_road
 from warnsim.scenario import load_scenario
+from warnsim.sumo import check as sumo_check
+from warnsim.sumo import launch as sumo_launch
+from warnsim.sumo import world as sumo_world
+from warnsim.sumo.network import read_road
 
 ROOT = Path(__file__).resolve().parents[1]
 SC = ROOT / "sumo_scenarios"
 HARD = SC / "hard_brake" / "scenario.yaml"
 MOTORWAY = SC / "motorway" / "scenario.yaml"
-sumo_binary_real = sumo_world.sumo_binary()
+sumo_binary_real = sumo_launch.sumo_binary()
 SHIPPED = [p for p in sorted(SC.glob("*/*.yaml")) if p.parent.name != "protocols"]
 
 
@@ -116,9 +118,9 @@ def test_without_the_sumo_binary_libsumo_judges(monkeypatch: pytest.MonkeyPatch)
     assert [key in v for v, (_, key) in zip(with_binary, BAD, strict=True)] == [True] * 3
 
     def no_binary(gui: bool = False) -> str:
-        raise sumo_world.SumoError("not installed")
+        raise sumo_launch.SumoError("not installed")
 
-    monkeypatch.setattr(sumo_world, "sumo_binary", no_binary)
+    monkeypatch.setattr(sumo_launch, "sumo_binary", no_binary)
     assert sumo_check._command()[1] == "-c"
     monkeypatch.setattr(sumo_check, "_VERDICTS", {})
     assert _verdicts() == with_binary
@@ -132,9 +134,9 @@ def test_a_sumo_binary_of_another_version_is_not_asked(monkeypatch: pytest.Monke
     fake = tmp_path / "sumo"
     fake.write_text("#!/bin/sh\necho 'Eclipse SUMO sumo 0.0.1'\n")
     fake.chmod(0o755)
-    monkeypatch.setattr(sumo_world, "sumo_binary", lambda gui=False: str(fake))
+    monkeypatch.setattr(sumo_launch, "sumo_binary", lambda gui=False: str(fake))
     assert sumo_check._command()[1:2] == ["-c"]
-    monkeypatch.setattr(sumo_world, "sumo_binary", lambda gui=False: sumo_binary_real)
+    monkeypatch.setattr(sumo_launch, "sumo_binary", lambda gui=False: sumo_binary_real)
     assert sumo_check._command() == [sumo_binary_real]
 
 

@@ -1,4 +1,4 @@
-"""The SUMO simulation a process keeps between episodes (``sumo_world._SharedSimulation``):
+"""The SUMO simulation a process keeps between episodes (``sumo_shared.SharedSimulation``):
 the same bytes as a SUMO started for each episode, for every method and every example
 network, and a clean fresh start wherever it cannot serve."""
 
@@ -10,14 +10,16 @@ from pathlib import Path
 import libsumo
 import pytest
 
-from warnsim import sumo_world
 from warnsim.config import load_config
 from warnsim.episode import run_episode
 from warnsim.methods import METHODS, make_method
 from warnsim.methods.simple import Schedule
 from warnsim.outputs import write_steps
 from warnsim.scenario import load_scenario
-from warnsim.sumo_world import SumoError, SumoWorld, release_shared
+from warnsim.sumo import shared as sumo_shared
+from warnsim.sumo.launch import SumoError
+from warnsim.sumo.shared import release_shared
+from warnsim.sumo.world import SumoWorld
 from warnsim.warning import WarningLevel
 
 pytestmark = pytest.mark.slow  # left out of `make test-fast`
@@ -46,9 +48,9 @@ def _bytes(tmp: Path, result) -> tuple:  # type: ignore[no-untyped-def]
 
 def _both(tmp_path: Path, sc, method: str, seed: int, gap: float | None):  # type: ignore[no-untyped-def]
     shared = run_episode(sc, CFG, _method(method), seed=seed, d_gap=gap)
-    assert sumo_world._SharedSimulation.current is not None  # it did run in the shared one
+    assert sumo_shared.SharedSimulation.current is not None  # it did run in the shared one
     fresh = run_episode(sc, CFG, _method(method), seed=seed, d_gap=gap, reuse_sumo=False)
-    assert sumo_world._SharedSimulation.current is None  # a fresh start closes the shared one
+    assert sumo_shared.SharedSimulation.current is None  # a fresh start closes the shared one
     return _bytes(tmp_path, shared), _bytes(tmp_path, fresh)
 
 
@@ -90,12 +92,12 @@ def test_episodes_in_a_row_run_on_and_match_fresh_ones(tmp_path: Path) -> None:
 def test_a_failed_episode_discards_the_shared_simulation(tmp_path: Path) -> None:
     sc = load_scenario(PAPER["hard_brake"]).with_gap(13.5)
     run_episode(sc, CFG, make_method("none"), seed=0)
-    assert sumo_world._SharedSimulation.current is not None
+    assert sumo_shared.SharedSimulation.current is not None
     with pytest.raises(SumoError, match="left the network"), SumoWorld(sc, 0) as world:
         world.reset()
         for _ in range(2000):
             world.advance(50.0)  # the ego drives off the end of the road
-    assert sumo_world._SharedSimulation.current is None
+    assert sumo_shared.SharedSimulation.current is None
     after = run_episode(sc, CFG, make_method("none"), seed=0)
     fresh = run_episode(sc, CFG, make_method("none"), seed=0, reuse_sumo=False)
     assert _bytes(tmp_path, after) == _bytes(tmp_path, fresh)
@@ -115,7 +117,7 @@ def test_what_needs_a_fresh_sumo_gets_one(tmp_path: Path) -> None:
     out = {"fcd": str(tmp_path / "fcd.xml")}
     run_episode(hard, CFG, make_method("none"), seed=1, d_gap=13.5)
     r = run_episode(hard, CFG, make_method("none"), seed=1, d_gap=13.5, sumo_outputs=out)
-    assert sumo_world._SharedSimulation.current is None
+    assert sumo_shared.SharedSimulation.current is None
     # the insertion step and every step the episode ran, in a SUMO of its own
     assert (tmp_path / "fcd.xml").read_text().count("<timestep") == len(r.steps) + 1
 
@@ -126,14 +128,14 @@ def test_a_changed_network_file_restarts_the_shared_simulation(tmp_path: Path) -
     path = scenario_copy(SC / "hard_brake", "reuse") / "scenario.yaml"
     sc = load_scenario(path).with_gap(13.5)
     run_episode(sc, CFG, make_method("none"), seed=0)
-    first = sumo_world._SharedSimulation.current
+    first = sumo_shared.SharedSimulation.current
     run_episode(sc, CFG, make_method("none"), seed=0)
-    assert sumo_world._SharedSimulation.current is first
+    assert sumo_shared.SharedSimulation.current is first
     net = Path(path).parent / "road.net.xml"
     mtime = net.stat().st_mtime_ns + 10**9
     os.utime(net, ns=(mtime, mtime))  # a new modification time (as an edit gives it)
     run_episode(sc, CFG, make_method("none"), seed=0)
-    assert sumo_world._SharedSimulation.current is not first
+    assert sumo_shared.SharedSimulation.current is not first
 
 
 def test_traci_episodes_share_one_sumo_process_and_match_libsumo(tmp_path: Path) -> None:
@@ -143,7 +145,7 @@ def test_traci_episodes_share_one_sumo_process_and_match_libsumo(tmp_path: Path)
         r = run_episode(sc, CFG, make_method("pomdp"), seed=6, d_gap=8.5, backend=backend)
         got.append(_bytes(tmp_path, r))
         if backend == "traci":
-            proc = sumo_world._SharedSimulation.current.proc  # type: ignore[union-attr]
+            proc = sumo_shared.SharedSimulation.current.proc  # type: ignore[union-attr]
             assert proc is not None and proc.poll() is None  # the sumo process lives on
             if len(got) == 1:
                 first = proc
@@ -161,7 +163,7 @@ def test_two_traci_worlds_open_at_once_each_get_a_simulation() -> None:
         for _ in range(10):
             sa, sb = a.advance(sa.ego_v), b.advance(sb.ego_v)
         assert sa.ego_s == sb.ego_s and sa.s.tobytes() == sb.s.tobytes()
-    assert not sumo_world._SharedSimulation.busy()
+    assert not sumo_shared.SharedSimulation.busy()
 
 
 def test_vehicles_in_the_configurations_route_files_get_a_fresh_sumo(tmp_path: Path) -> None:
@@ -198,7 +200,7 @@ def test_traffic_lights_or_additional_files_get_a_fresh_sumo() -> None:
     sc = load_scenario(work / "scenario.yaml").with_gap(13.5)
     assert not SumoWorld(sc, 0).reusing
     r = run_episode(sc, CFG, make_method("none"), seed=2)
-    assert sumo_world._SharedSimulation.current is None
+    assert sumo_shared.SharedSimulation.current is None
     assert r.summary == run_episode(load_scenario(PAPER["hard_brake"]).with_gap(13.5), CFG,
                                     make_method("none"), seed=2).summary
 
@@ -209,7 +211,7 @@ def test_the_reason_for_a_fresh_sumo_is_said() -> None:
     import io
 
     from warnsim.experiment import load_experiment
-    from warnsim.sumo_world import fresh_reason
+    from warnsim.sumo.shared import fresh_reason
     from warnsim.sweep import _say_fresh_starts
 
     hard = load_scenario(PAPER["hard_brake"])

@@ -98,13 +98,13 @@ def _smoke(tmp_path: Path, text: str | None = None) -> Path:
 def _failing_on(monkeypatch: pytest.MonkeyPatch, bad: Callable[[EpisodeSpec], None]) -> None:
     """Make ``run_one`` call ``bad(spec)`` first; worker processes are forked, so they
     inherit the patch."""
-    real = warnsim.sweep.run_one
+    real = warnsim.sweep.worker.run_one
 
     def run_one(exp: Experiment, spec: EpisodeSpec, outputs=None) -> dict:
         bad(spec)
         return real(exp, spec, outputs)
 
-    monkeypatch.setattr(warnsim.sweep, "run_one", run_one)
+    monkeypatch.setattr(warnsim.sweep.worker, "run_one", run_one)
 
 
 def test_a_failing_episode_is_recorded_and_the_rest_complete(

@@ -22,9 +22,10 @@ import pytest
 
 from warnsim.cli import main
 from warnsim.config import ConfigError, dump_yaml
+from warnsim.deadline import EpisodeTimeout, episode_deadline
 from warnsim.experiment import load_experiment
 from warnsim.methods import METHODS
-from warnsim.sweep import LOCK, EpisodeTimeout, episode_deadline, sweep
+from warnsim.sweep import LOCK, sweep
 
 pytestmark = pytest.mark.slow  # left out of `make test-fast`
 
@@ -167,7 +168,7 @@ def test_pool_workers_do_not_hold_the_lock(tmp_path: Path, monkeypatch: pytest.M
     the directory locked). Each episode checks its worker's open files."""
     import warnsim.sweep
 
-    real = warnsim.sweep.run_one
+    real = warnsim.sweep.worker.run_one
 
     def run_one(exp, spec, outputs=None) -> dict:
         for fd in os.listdir("/proc/self/fd"):
@@ -176,7 +177,7 @@ def test_pool_workers_do_not_hold_the_lock(tmp_path: Path, monkeypatch: pytest.M
                     raise RuntimeError(f"the worker holds {LOCK}")
         return real(exp, spec, outputs)
 
-    monkeypatch.setattr(warnsim.sweep, "run_one", run_one)  # forked workers inherit it
+    monkeypatch.setattr(warnsim.sweep.worker, "run_one", run_one)  # forked workers inherit it
     exp, reference = slow_reference
     res = sweep(load_experiment(exp), tmp_path / "o", workers=2, progress=io.StringIO())
     assert res["failed"] == 0, (tmp_path / "o" / "failures.csv").read_text()
@@ -289,7 +290,7 @@ def test_a_worker_stuck_outside_python_is_killed_and_its_episode_a_failure(
     episodes that were in flight alone, records the stuck ones, and completes the rest."""
     import warnsim.sweep
 
-    monkeypatch.setattr(warnsim.sweep, "STUCK_GRACE_S", 1.0)
+    monkeypatch.setattr(warnsim.sweep.pool, "STUCK_GRACE_S", 1.0)
     flag = tmp_path / "hang"
     flag.touch()
     monkeypatch.setenv("WARNSIM_TEST_HANG", str(flag))

@@ -14,7 +14,7 @@ from warnsim.episode import run_episode
 from warnsim.experiment import load_experiment
 from warnsim.methods import METHODS, make_method
 from warnsim.methods.simple import Schedule
-from warnsim.protocols import avoidable
+from warnsim.report.protocols import avoidable
 from warnsim.scenario import family_cases, load_scenario
 from warnsim.warning import WarningLevel
 
@@ -45,7 +45,7 @@ def test_the_family_loads() -> None:
 
 def _onset(steps: list[dict]) -> dict | None:
     """The report's onset: the first decision at which the ego closes on the vehicle in its
-    path (``warnsim.protocols.avoidable``)."""
+    path (``warnsim.report.protocols.avoidable``)."""
     return next((s for s in steps if s["warning"] != "" and math.isfinite(s["ttc"])), None)
 
 

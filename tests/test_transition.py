@@ -11,8 +11,8 @@ from warnsim.config import (
     ConfigError,
     TransitionTable,
     Where,
-    _load_default_transition,
     build_config,
+    load_default_transition,
 )
 from warnsim.modes import BLIND, SAFE, Kind, Mode, ModeSpace, brake
 from warnsim.transition import TransitionModel
@@ -21,11 +21,11 @@ from warnsim.warning import WarningLevel
 
 @pytest.fixture
 def table_data() -> dict:
-    return copy.deepcopy(_load_default_transition().to_yaml())
+    return copy.deepcopy(load_default_transition().to_yaml())
 
 
 def test_every_shipped_row_sums_to_one(space: ModeSpace) -> None:
-    table = _load_default_transition()
+    table = load_default_transition()
     for row, entries in table.rows:
         for w, dist in entries:
             assert sum(p for _, p in dist) == pytest.approx(1.0, abs=1e-12), (row, w)
@@ -123,7 +123,7 @@ def test_missing_required_entries_and_optional_rows(table_data: dict) -> None:
     minimal = {r: {w: table_data[r][w] for w in ("text", "voice", "alarm")}
                for r in ("BLIND", "SAFE")}
     assert TransitionTable.from_yaml(minimal, Where("t", "transition")) == \
-        _load_default_transition()
+        load_default_transition()
 
 
 def test_table_errors_come_through_the_config_loader(table_data: dict) -> None:

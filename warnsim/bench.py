@@ -90,7 +90,8 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     from warnsim.episode import run_episode
     from warnsim.methods import make_method
     from warnsim.scenario import load_scenario
-    from warnsim.sumo_world import SumoWorld, release_shared
+    from warnsim.sumo.shared import release_shared
+    from warnsim.sumo.world import SumoWorld
 
     sc = load_scenario(_scenario_path("hard_brake")).with_gap(13.5)
     safe = load_config(None, {**PAPER_SETTINGS, "driver.initial_mode": "safe"})

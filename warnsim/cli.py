@@ -189,7 +189,7 @@ def _check_display() -> None:
 def _episode_timeout(ns: argparse.Namespace) -> float | None:
     """``--episode-timeout S``: a finite number of seconds > 0, or None (no timeout); the
     rule is :func:`warnsim.deadline.check_timeout`'s."""
-    from warnsim.sweep import check_timeout
+    from warnsim.deadline import check_timeout
 
     try:
         check_timeout(ns.episode_timeout)
@@ -266,7 +266,7 @@ def _cmd_run(ns: argparse.Namespace) -> int:
             raise
         raise UsageError(f"--method {ns.method}: cannot be used: {exc.strerror}") from None
     out.mkdir(parents=True, exist_ok=True)
-    from warnsim.sweep import EpisodeTimeout, episode_deadline, timeout_message
+    from warnsim.deadline import EpisodeTimeout, episode_deadline, timeout_message
 
     try:
         with episode_deadline(timeout):
@@ -298,7 +298,7 @@ def _cmd_run(ns: argparse.Namespace) -> int:
 
 def _sumo_outputs(text: str | None) -> tuple[str, ...]:
     """``--sumo-output fcd,ssm,collision`` -> the kinds, checked."""
-    from warnsim.sumo_world import SUMO_OUTPUTS
+    from warnsim.sumo.launch import SUMO_OUTPUTS
 
     if text is None:
         return ()
@@ -496,7 +496,7 @@ def main(args: Sequence[str] | None = None) -> int:
         return 2
     except Exception as exc:
         from warnsim.methods import MethodError
-        from warnsim.sumo_world import SumoError
+        from warnsim.sumo.launch import SumoError
 
         if isinstance(exc, SumoError):
             print(f"warnsim: SUMO error: {exc}", file=sys.stderr)

@@ -63,7 +63,8 @@ from warnsim.rewards import trajectory_reward_scalar
 from warnsim.scenario import Scenario
 from warnsim.scene import time_to_collision
 from warnsim.sensors import Perception
-from warnsim.sumo_world import SumoWorld, sumo_output_args
+from warnsim.sumo.launch import sumo_output_args
+from warnsim.sumo.world import SumoWorld
 from warnsim.warning import WarningLevel
 
 EPISODE_COLUMNS = (
@@ -145,7 +146,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     ``ssm``, ``collision`` (written when the episode ends); ``backend`` is ``libsumo`` or
     ``traci`` (with ``gui``: watched in sumo-gui, ``gui_delay_ms`` a step); ``reuse_sumo``
     False starts a SUMO for this episode alone even where the process's shared simulation
-    would serve (:class:`~warnsim.sumo_world.SumoWorld`; the bytes are the same)."""
+    would serve (:class:`~warnsim.sumo.world.SumoWorld`; the bytes are the same)."""
     if d_gap is not None:
         scenario = scenario.with_gap(d_gap)
     cfg = resolve_config(cfg, scenario)

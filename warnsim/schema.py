@@ -18,7 +18,7 @@ from enum import Enum
 from typing import Any
 
 from warnsim import config as cfgmod
-from warnsim import scenario_spec as scmod
+from warnsim import scenario as scmod
 from warnsim.warning import WARNINGS
 
 DIALECT = "https://json-schema.org/draft/2020-12/schema"

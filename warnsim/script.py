@@ -1,6 +1,6 @@
 """A scripted vehicle's manoeuvre sequence, executed step by step. Pure Python, no SUMO.
 
-:class:`ScriptRunner` drives the vehicle in SUMO (:mod:`warnsim.sumo_world` sets the speed it
+:class:`ScriptRunner` drives the vehicle in SUMO (:mod:`warnsim.sumo.world` sets the speed it
 commands and sends its lane changes); the ``oracle`` predictor runs a compiled mirror of it
 (:mod:`warnsim.planner.oracle_kernel`) forward from the runner's state at a decision, tested
 bit-identical to running this class, so that the oracle predicts exactly what SUMO executes.

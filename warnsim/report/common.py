@@ -45,3 +45,10 @@ def point_label(point: Any, grid_keys: list[str] | None = None) -> str:
     ``point`` is ``((key, value), ...)`` or the values of ``grid_keys`` in order."""
     pairs = zip(grid_keys, point, strict=True) if grid_keys is not None else point
     return ", ".join(f"{k} = {label(v)}" for k, v in pairs)
+
+
+def md_table(headers: list[str], rows: list[list[str]]) -> str:
+    """A Markdown table: a header row, the separator, one line per row (the cells as given)."""
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from warnsim.report_common import Z95, label, same
+from warnsim.report.common import Z95, label, md_table, same
 
 
 def wilson(k: float, n: int) -> tuple[float, float]:
@@ -68,16 +68,16 @@ def mismatch_table(episodes: pd.DataFrame, grid_keys: list[str], by: list[str]
 def _markdown(table: pd.DataFrame, grid_keys: list[str]) -> str:
     head = ["method", *grid_keys, "collisions [95 % CI]", "take-overs [95 % CI]",
             "warnings [95 % CI]", "reward_traj [95 % CI]", "at decel limit", "n"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    rows = []
     for _, r in table.sort_values(["method", *grid_keys], kind="stable").iterrows():
-        lines.append("| " + " | ".join([
+        rows.append([
             r.method, *(label(r[k]) for k in grid_keys),
             f"{r.collision_rate:.3f} [{r.collision_ci_low:.3f}, {r.collision_ci_high:.3f}]",
             f"{r.takeover_rate:.3f} [{r.takeover_ci_low:.3f}, {r.takeover_ci_high:.3f}]",
             f"{r.warnings:.2f} [{r.warnings_ci_low:.2f}, {r.warnings_ci_high:.2f}]",
             f"{r.reward_mean:.0f} [{r.reward_ci_low:.0f}, {r.reward_ci_high:.0f}]",
-            f"{r.decel_limit_share:.3f}", str(int(r.episodes))]) + " |")
-    return "\n".join(lines)
+            f"{r.decel_limit_share:.3f}", str(int(r.episodes))])
+    return md_table(head, rows)
 
 
 def _short(key: str) -> str:

@@ -16,13 +16,13 @@ warnsim does not copy. :func:`check_sumo` asks SUMO instead, before any episode 
    vehicle (``ego``, ``dangerous``, the scripted and background ids), nor a flow of theirs
    a name SUMO gives its vehicles (``FLOW.N``) that is a scenario vehicle's id;
 2. a **dry run**: SUMO loads the network, the configuration's route and additional files,
-   ``traffic.route_files`` and the flows as :meth:`warnsim.sumo_world.SumoWorld._routes_xml`
+   ``traffic.route_files`` and the flows as :meth:`warnsim.sumo.world.SumoWorld._routes_xml`
    writes them (the scenario's own vehicles left out, so the verdict does not depend on the
    gap), the route files whole (``--route-steps 0``: a vehicle departing after the episode
    is judged too), and runs two steps past the first insertion of the last flow to begin,
    or with route files' vehicles (which depart at times of their own) the whole episode.
    It runs in
-   a subprocess -- the ``sumo`` binary (:func:`warnsim.sumo_world.sumo_binary`) where it is
+   a subprocess -- the ``sumo`` binary (:func:`warnsim.sumo.launch.sumo_binary`) where it is
    libsumo's SUMO version, else libsumo in a fresh Python -- so that it never disturbs this
    process's own simulation. SUMO's first error becomes a
    :class:`~warnsim.config.ConfigError` naming the scenario file and the key it comes from
@@ -44,7 +44,7 @@ Verdicts are cached by content (the files' bytes and the generated XML), so a sw
 SUMO once per distinct traffic; a scenario without flows, route files of its own, demand in
 its configuration's route files or additional files asks nothing (the paper's scenarios pay
 nothing). That the configuration's additional files
-exist is :func:`warnsim.network.read_road`'s check.
+exist is :func:`warnsim.sumo.network.read_road`'s check.
 """
 
 from __future__ import annotations
@@ -62,8 +62,9 @@ from typing import Any
 from xml.etree import ElementTree
 
 from warnsim.config import ConfigError
-from warnsim.network import DEMAND_TAGS, Road
-from warnsim.scenario_spec import MAX_SPEED, FlowSpec, Scenario
+from warnsim.scenario.script import MAX_SPEED
+from warnsim.scenario.spec import FlowSpec, Scenario
+from warnsim.sumo.network import DEMAND_TAGS, Road
 
 DRY_RUN_TIMEOUT = 300.0
 """s: a dry run longer than this is reported as an error rather than waited for."""
@@ -262,7 +263,7 @@ def _digest(sc: Scenario, road: Road, xml: str) -> str:
 
 
 def _verdict(sc: Scenario, road: Road) -> tuple[str, str] | None:
-    from warnsim.sumo_world import SumoWorld
+    from warnsim.sumo.world import SumoWorld
 
     xml = SumoWorld(sc, 0)._routes_xml([])
     key = _digest(sc, road, xml)
@@ -280,7 +281,7 @@ def _command() -> list[str]:
     starts in a fraction of libsumo's import), else libsumo in a fresh Python."""
     import libsumo
 
-    from warnsim.sumo_world import SumoError, sumo_binary
+    from warnsim.sumo.launch import SumoError, sumo_binary
 
     try:
         binary = sumo_binary()
@@ -302,7 +303,7 @@ def _command() -> list[str]:
 def dry_run(sc: Scenario) -> tuple[str | None, dict[str, str]]:
     """Run SUMO on the scenario's traffic alone (see the module): (its first error message or
     ``None``, the ``speedFactor`` SUMO read for each flow, by flow id)."""
-    from warnsim.sumo_world import SumoWorld
+    from warnsim.sumo.world import SumoWorld
 
     world = SumoWorld(sc, 0)
     with tempfile.TemporaryDirectory(prefix="warnsim-check-") as tmp:

@@ -3,7 +3,7 @@
 A scenario's vehicles drive on the route ``road`` of its route files: they depart on its
 first edge, and positions are distances along the route (the SUMO adapter's route
 coordinates). The load-time checks of :mod:`warnsim.scenario` need: the files exist and
-parse (the additional files exist; what is in them SUMO judges, :mod:`warnsim.sumo_check`),
+parse (the additional files exist; what is in them SUMO judges, :mod:`warnsim.sumo.check`),
 the route exists and its edges connect, its first edge's length, lane count and lane
 widths, and the route's whole length. The network is read with SUMO's own ``sumolib``;
 results are cached per file and modification time, so a sweep reads each network once.
@@ -29,7 +29,7 @@ ROUTE_ID = "road"
 DEMAND_TAGS = ("vehicle", "trip", "flow", "person", "personFlow", "container",
                "containerFlow")
 """Elements of a route file that make SUMO insert something: a configuration whose route
-files have any gets a fresh SUMO for every episode (:mod:`warnsim.sumo_world`), as does one
+files have any gets a fresh SUMO for every episode (:mod:`warnsim.sumo.world`), as does one
 whose network has traffic lights or that loads additional files (their programs, detectors
 and signs run with SUMO's clock, which a shared simulation does not reset: ``clocked``)."""
 

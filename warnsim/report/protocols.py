@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from warnsim.report.common import md_table, point_label, same
 from warnsim.scenario import Criteria, ProtocolCase
 
 WARNING_COUNTS = ("n_text", "n_voice", "n_alarm", "n_takeover")
@@ -164,8 +165,6 @@ def protocol_markdown(summary: pd.DataFrame, grid_keys: list[str], title: str) -
              "Pass rate over the drivers of each case (passed / counted; collisions that a "
              "take-over at the hazard's onset could not avoid either are excused and not "
              "counted). Below each table: the failures, by reason.", ""]
-    from warnsim.report_common import point_label, same
-
     points = summary[grid_keys].drop_duplicates().itertuples(index=False) if grid_keys \
         else [()]
     for point in points:
@@ -178,7 +177,7 @@ def protocol_markdown(summary: pd.DataFrame, grid_keys: list[str], title: str) -
             methods = list(dict.fromkeys(fam.method))
             parts += [f"## {family}" + (f" ({at})" if at else ""), ""]
             header = ["case", "kind", *methods]
-            lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            rows = []
             notes = []
             for case, c in fam.groupby("case", sort=False):
                 cells = []
@@ -192,8 +191,8 @@ def protocol_markdown(summary: pd.DataFrame, grid_keys: list[str], title: str) -
                     cells.append(rate + (f" ({int(r.excused)} exc.)" if r.excused else ""))
                     if r.failures:
                         notes.append(f"- {case}, {m}: {r.failures}")
-                lines.append("| " + " | ".join([case, c.kind.iloc[0], *cells]) + " |")
-            parts += lines + [""] + (notes or ["- no failures"]) + [""]
+                rows.append([case, c.kind.iloc[0], *cells])
+            parts += [md_table(header, rows), ""] + (notes or ["- no failures"]) + [""]
     return "\n".join(parts) + "\n"
 
 

@@ -28,7 +28,7 @@ SUMO is the world. It is started with:
 
 Every vehicle is inserted with ``insertionChecks="none"``, at its exact position and speed
 even when that is unsafe: written into a per-episode route file, or -- in the simulation a
-process keeps between episodes (:class:`_SharedSimulation`, the default wherever it serves)
+process keeps between episodes (:class:`SharedSimulation`, the default wherever it serves)
 -- added with ``vehicle.add`` under ``--insertion-checks none``. The ego has speed mode 0 and
 lane-change mode 0: its speed is set every step and followed exactly. The dangerous vehicle
 is scripted the same way; background vehicles drive with SUMO's IDM, lane changes off.
@@ -47,12 +47,7 @@ issued (:data:`WARNING_COLOURS`).
 
 from __future__ import annotations
 
-import atexit
-import contextlib
-import io
 import os
-import shutil
-import signal
 import subprocess
 import tempfile
 from collections.abc import Sequence
@@ -63,10 +58,22 @@ from xml.sax.saxutils import quoteattr
 import libsumo
 import numpy as np
 
-from warnsim.network import ROUTE_ID, Road, read_road
-from warnsim.scenario_spec import MAX_SPEED, Placement, Scenario, VehicleType, placements
+from warnsim.scenario.geometry import Placement, placements
+from warnsim.scenario.script import MAX_SPEED
+from warnsim.scenario.spec import Scenario
 from warnsim.scene import DANGEROUS, EGO, Scene, trigger_view
 from warnsim.script import ScriptRunner
+from warnsim.sumo.launch import (
+    BACKENDS,
+    WARNING_COLOURS,
+    SumoError,
+    how_it_ended,
+    launch_traci,
+    lost_errors,
+)
+from warnsim.sumo.network import ROUTE_ID, read_road
+from warnsim.sumo.routes import ROUTE_FRAMES, route_frame, vehicle_xml, vtype_xml
+from warnsim.sumo.shared import SharedSimulation, fresh_reason, release_shared
 
 _VARS = (libsumo.constants.VAR_LANEPOSITION, libsumo.constants.VAR_SPEED,
          libsumo.constants.VAR_ACCELERATION, libsumo.constants.VAR_LANE_INDEX,
@@ -74,412 +81,14 @@ _VARS = (libsumo.constants.VAR_LANEPOSITION, libsumo.constants.VAR_SPEED,
          libsumo.constants.VAR_ROAD_ID)
 
 _open_world: SumoWorld | None = None
-_EGO_ROUTE = "__ego_route"
-BACKENDS = ("libsumo", "traci")
-SUMO_OUTPUTS = ("fcd", "ssm", "collision")
-"""SUMO's own outputs an episode can write (``--sumo-output``)."""
-WARNING_COLOURS = {"none": (255, 255, 0, 255), "text": (255, 255, 255, 255),
-                   "voice": (0, 160, 255, 255), "alarm": (255, 0, 0, 255),
-                   "takeover": (255, 0, 255, 255)}
-"""The ego's colour in sumo-gui after each warning (yellow: none yet)."""
-
-
-def sumo_binary(gui: bool = False) -> str:
-    """The ``sumo`` (or ``sumo-gui``) executable: the ``eclipse-sumo`` package's, else the
-    one on ``PATH``; none is a :class:`SumoError` saying how to install it."""
-    name = "sumo-gui" if gui else "sumo"
-    try:
-        import sumo as sumo_pkg  # the eclipse-sumo wheel
-
-        path = Path(sumo_pkg.SUMO_HOME) / "bin" / name
-        if path.is_file():
-            return str(path)
-    except ImportError:
-        pass
-    found = shutil.which(name)
-    if found is None:
-        raise SumoError(f"--backend traci needs the {name} binary: pip install "
-                        "'warnsim[gui]' (the eclipse-sumo package) or put SUMO's bin on PATH")
-    return found
-
-
-def sumo_output_args(outputs: dict[str, str]) -> list[str]:
-    """SUMO's command-line options for ``{kind: file}`` (kinds of :data:`SUMO_OUTPUTS`): FCD
-    trajectories of every vehicle, the SSM device on the ego (TTC, DRAC, PET with SUMO's
-    default thresholds), the collision log. A relative file is made absolute here (from the
-    working directory): SUMO would read the SSM device's relative to the SUMO
-    configuration's folder."""
-    args: list[str] = ["--precision", "6"] if outputs else []  # mm, not SUMO's default cm
-    for kind, file in outputs.items():
-        path = os.path.abspath(file)
-        if kind == "fcd":
-            args += ["--fcd-output", path]
-        elif kind == "ssm":
-            args += ["--device.ssm.explicit", EGO, "--device.ssm.file", path,
-                     "--device.ssm.measures", "TTC DRAC PET", "--device.ssm.trajectories",
-                     "true"]
-        elif kind == "collision":
-            args += ["--collision-output", path]
-        else:
-            raise ValueError(f"unknown SUMO output {kind!r}; allowed: {', '.join(SUMO_OUTPUTS)}")
-    return args
-
-
-class SumoError(RuntimeError):
-    """SUMO could not start or refused a scenario; the message says which file and why."""
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
-def _vtype_xml(vid: str, t: VehicleType, max_speed: float, speed_factor: str = "1") -> str:
-    """A vType of ``t``. A numeric ``speed_factor`` (the scenario's own vehicles: ``1``) is
-    every vehicle's exact factor: ``speedDev="0"``, since SUMO would otherwise draw around it
-    with its class's default deviation (0.1 for a passenger car). A distribution such as
-    ``norm(1,0.1,0.8,1.2)`` is written without ``speedDev``: SUMO takes ``speedDev`` (in
-    any attribute order) as the distribution's deviation, so ``speedDev="0"`` would give
-    every vehicle the mean (tested: the factors read back through libsumo are distinct and
-    within the bounds)."""
-    dev = ' speedDev="0"' if _is_number(speed_factor) else ""
-    return (f'    <vType id={quoteattr(vid)} length="{t.length!r}" width="{t.width!r}" '
-            f'minGap="{t.min_gap!r}" accel="{t.accel!r}" decel="{t.decel!r}" '
-            f'emergencyDecel="{t.emergency_decel!r}" tau="{t.tau!r}" carFollowModel="IDM" '
-            f'delta="{t.delta!r}" maxSpeed="{max_speed!r}" '
-            f'speedFactor={quoteattr(speed_factor)}{dev}/>\n')
-
-
-def _vehicle_xml(vid: str, vtype: str, lane: int, pos: float, speed: float,
-                 route: str = ROUTE_ID) -> str:
-    return (f'    <vehicle id={quoteattr(vid)} type={quoteattr(vtype)} route={quoteattr(route)} '
-            f'depart="0" departLane="{lane}" departPos="{pos!r}" departSpeed="{speed!r}" '
-            f'insertionChecks="none"/>\n')
-
-
-_FRAMES: dict[tuple[str, int, tuple[str, ...]],
-              tuple[dict[str, float], dict[str, tuple[float, ...]]]] = {}
-"""Route frames by (network file, its modification time, the ego's route)."""
-
-
-def _route_frame(api: Any, route: list[str]
-                 ) -> tuple[dict[str, float], dict[str, tuple[float, ...]]]:
-    """Offsets of the ego's route: the distance from the route's start to the start of each
-    of its edges and of the junction lanes between them (and of the edges feeding it), and
-    each edge's lane centres from the route's right edge (lane widths)."""
-    offsets: dict[str, float] = {}
-    centres: dict[str, tuple[float, ...]] = {}
-    at = shift = 0.0
-    for k, edge in enumerate(route):
-        offsets[edge] = at
-        n = api.edge.getLaneNumber(edge)
-        widths = [api.lane.getWidth(f"{edge}_{i}") for i in range(n)]
-        centres[edge] = tuple(shift + sum(widths[:i]) + 0.5 * widths[i] for i in range(n))
-        length = api.lane.getLength(f"{edge}_0")
-        if k + 1 < len(route):
-            # (from lane, to lane, junction lane) of each connection to the next edge
-            links = [(i, int(lk[0].rsplit("_", 1)[1]), lk[4]) for i in range(n)
-                     for lk in api.lane.getLinks(f"{edge}_{i}")
-                     if lk[0].rsplit("_", 1)[0] == route[k + 1]]
-            for _, _, lane_id in links:
-                if lane_id:
-                    internal = lane_id.rsplit("_", 1)[0]
-                    offsets.setdefault(internal, at + length)
-                    centres.setdefault(internal, centres[edge])
-            if links:
-                i, j, via = links[0]  # lanes joined by the first connection line up
-                nxt = route[k + 1]
-                w_next = [api.lane.getWidth(f"{nxt}_{m}") for m in range(j + 1)]
-                shift = centres[edge][i] - (sum(w_next[:j]) + 0.5 * w_next[j])
-                if via:
-                    length += api.lane.getLength(via)
-        at += length
-    _feeders(api, route, offsets, centres)
-    return offsets, centres
-
-
-def _feeders(api: Any, route: list[str], offsets: dict[str, float],
-             centres: dict[str, tuple[float, ...]]) -> None:
-    """Edges off the route that lead into it (an on-ramp): a position on one is the
-    distance to where it joins, counted back from there; its lanes line up with the
-    route lanes they join, so a merging vehicle is in the lane it will drive in."""
-    on_route = set(route)
-    for edge in api.edge.getIDList():
-        if edge.startswith(":") or edge in on_route:
-            continue
-        n = api.edge.getLaneNumber(edge)
-        for i in range(n):
-            for lk in api.lane.getLinks(f"{edge}_{i}"):
-                to_edge, to_lane = lk[0].rsplit("_", 1)
-                if to_edge not in on_route or to_edge not in offsets:
-                    continue
-                via = lk[4]
-                via_len = api.lane.getLength(via) if via else 0.0
-                join = offsets[to_edge] - via_len
-                offsets.setdefault(edge, join - api.lane.getLength(f"{edge}_{i}"))
-                widths = [api.lane.getWidth(f"{edge}_{m}") for m in range(n)]
-                own = [sum(widths[:m]) + 0.5 * widths[m] for m in range(n)]
-                target = centres[to_edge][int(to_lane)]
-                centres.setdefault(edge, tuple(target + c - own[i] for c in own))
-                if via:
-                    internal = via.rsplit("_", 1)[0]
-                    offsets.setdefault(internal, join)
-                    count = api.edge.getLaneNumber(internal)
-                    centres.setdefault(internal, (target,) * count)
-                break
-
-
-class _SharedSimulation:
-    """The SUMO simulation a process keeps running between its episodes.
-
-    Starting SUMO (reading the network and the options) costs more than an 8 s episode's
-    steps (``warnsim bench episode``: ``sumo_start``; over TraCI a process start too). An
-    episode that needs nothing of a fresh start -- no SUMO outputs or extra options, no
-    SUMO-generated traffic (a scenario's ``traffic``, or vehicles, trips, flows or persons in
-    the configuration's own route files: :data:`warnsim.network.DEMAND_TAGS`; they would be
-    inserted in the first episode only), no traffic lights or additional files (their state
-    runs with SUMO's clock), no GUI -- therefore runs in the simulation the previous episode
-    left: SUMO is started once per backend, network, options and vehicle types (the key),
-    with ``--insertion-checks none`` and a route file of the vehicle types and routes only;
-    each episode adds its vehicles with ``vehicle.add`` (the route file's attributes,
-    ``depart`` now) and removes them at its end. SUMO's time runs on across episodes;
-    nothing of SUMO's dynamics depends on it (its clock is integer milliseconds), and the
-    episode's own clock starts at 0 as before. SUMO's random streams are the first
-    episode's (``--seed``), which is why traffic (SUMO's own draws) always gets a fresh
-    start: without it, the scenario vehicles' types have ``speedDev 0`` and nothing in SUMO
-    draws. Tested: every method gives the same bytes on every example network as with a
-    fresh SUMO per episode (``tests/test_sumo_reuse.py``).
-    """
-
-    current: _SharedSimulation | None = None
-
-    def __init__(self, key: tuple[Any, ...], tmp: tempfile.TemporaryDirectory[str], api: Any,
-                 proc: subprocess.Popen[bytes] | None) -> None:
-        self.key = key
-        self.tmp = tmp
-        self.api = api
-        self.proc = proc
-        self.in_use = False  # an episode is running in it
-
-    @classmethod
-    def busy(cls) -> bool:
-        """Whether an episode is running in the shared simulation now (a second world open at
-        the same time, over TraCI, gets a SUMO of its own)."""
-        return cls.current is not None and cls.current.in_use
-
-    @classmethod
-    def attach(cls, world: SumoWorld, init: list[Placement]) -> Any:
-        """The shared simulation for ``world``'s episode, with its vehicles added (inserted
-        by the next step); started first when there is none for this key. Returns the API
-        to drive it (``libsumo``, or the TraCI connection)."""
-        static = world._routes_xml(init, vehicles=False)
-        args = world.args(Path("__VEHICLES__"))
-        i = args.index("--seed")
-        files = (str(world.sc.sumocfg_path), *world.road.files)
-        key = (world.backend, *args[:i], *args[i + 2:], static,
-               *(os.stat(f).st_mtime_ns for f in files))
-        shared = cls.current
-        if shared is not None and shared.key != key:
-            release_shared()
-            shared = None
-        if shared is None:
-            tmp = tempfile.TemporaryDirectory(prefix="warnsim-shared-")
-            types = Path(tmp.name) / "types.rou.xml"
-            types.write_text(static)
-            start = [*(a.replace("__VEHICLES__", str(types)) for a in args),
-                     "--insertion-checks", "none"]
-            try:
-                if world.backend == "libsumo":
-                    try:
-                        libsumo.start(start)
-                    except libsumo.TraCIException as exc:
-                        raise SumoError(f"SUMO refused {world.sc.sumocfg_path}: {exc}") from None
-                    api, proc = libsumo, None
-                else:
-                    api, proc = _launch_traci(start, str(world.sc.sumocfg_path))
-            except SumoError:
-                tmp.cleanup()
-                raise
-            shared = cls.current = cls(key, tmp, api, proc)
-            _register_release()
-        api = shared.api
-        shared.in_use = True
-        for p in init:
-            try:
-                api.vehicle.add(p.vid, world._route_of(p), f"__{p.vid}", depart="now",
-                                departLane=str(p.lane), departPos=repr(p.front),
-                                departSpeed=repr(p.speed))
-            except (*_traci_errors(), ConnectionError) as exc:
-                if shared.proc is not None and isinstance(exc, _lost_errors()):
-                    how, err = _how_it_ended(shared.proc)
-                    release_shared()
-                    raise SumoError(f"{world.sc.name}: the sumo process ended before the "
-                                    f"episode began ({how})" + (f": {err}" if err else "")
-                                    ) from None
-                release_shared()
-                raise SumoError(f"{world.sc.name}: SUMO refused vehicle {p.vid}: {exc}") from None
-        return api
-
-    @classmethod
-    def detach(cls) -> None:
-        """An episode ended well: remove its vehicles (its last step inserted them all)."""
-        shared = cls.current
-        if shared is None:
-            return
-        try:
-            for vid in shared.api.vehicle.getIDList():
-                shared.api.vehicle.remove(vid)
-        except (*_traci_errors(), ConnectionError):  # lost: started again by the next one
-            release_shared()
-            return
-        shared.in_use = False
-
-
-def _traci_errors() -> tuple[type[BaseException], ...]:
-    """The exceptions libsumo and TraCI raise for a refused command or a lost simulation.
-
-    libsumo replaces ``traci.exceptions.TraCIException`` by its own class when it is
-    imported, but TraCI's connection raises the class it imported before that: both."""
-    import traci
-    import traci.connection
-
-    return (libsumo.TraCIException, libsumo.FatalTraCIError, traci.exceptions.TraCIException,
-            traci.exceptions.FatalTraCIError, traci.connection.TraCIException,
-            traci.connection.FatalTraCIError)
-
-
-def _lost_errors() -> tuple[type[BaseException], ...]:
-    """What a TraCI call raises when the SUMO process is gone: TraCI's fatal error (the
-    connection closed by SUMO), or the socket's own (a broken pipe, a reset connection)."""
-    import traci.connection
-
-    return (traci.connection.FatalTraCIError, traci.exceptions.FatalTraCIError,
-            ConnectionError)
-
-
-def _how_it_ended(proc: subprocess.Popen[bytes], wait_s: float = 5.0) -> tuple[str, str]:
-    """How a ``sumo`` process ended, in words (its exit status or signal), and what it wrote
-    on stderr, on one line."""
-    try:
-        code = proc.wait(timeout=wait_s)
-    except subprocess.TimeoutExpired:  # alive but lost to TraCI: not left behind
-        proc.kill()
-        proc.wait()
-        return f"it still ran {wait_s:g} s after TraCI lost it, and was stopped", ""
-    if code < 0:
-        try:
-            how = f"killed by signal {signal.Signals(-code).name}"
-        except ValueError:
-            how = f"killed by signal {-code}"
-    else:
-        how = f"exit status {code}"
-    err = b""
-    if proc.stderr is not None and not proc.stderr.closed:
-        with contextlib.suppress(OSError, ValueError):
-            err = proc.stderr.read()
-    return how, " ".join(err.decode(errors="replace").split())
-
-
-def _launch_traci(args: list[str], source: str, gui: bool = False, gui_delay_ms: float = 100.0
-                  ) -> tuple[Any, subprocess.Popen[bytes]]:
-    """Start the ``sumo`` (``sumo-gui``) binary on a free port and connect to it: (the
-    connection, the process). A process that ends before it connects, or cannot be started
-    at all, is a :class:`SumoError` carrying what it wrote on stderr (sumo-gui's own "unable
-    to open display", SUMO's error about a file)."""
-    import sumolib
-    import traci
-
-    cmd = [sumo_binary(gui), *args[1:]]
-    if gui:
-        cmd += ["--start", "true", "--quit-on-end", "true", "--delay", repr(float(gui_delay_ms))]
-    port = sumolib.miscutils.getFreeSocketPort()
-    name = Path(cmd[0]).name
-    tries, wait = 2000, 0.005  # about 10 s for SUMO to load and open its port
-    try:
-        proc = subprocess.Popen([*cmd, "--remote-port", str(port)], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.PIPE)
-    except OSError as exc:
-        raise SumoError(f"cannot start {cmd[0]}: {exc.strerror or exc}") from None
-    try:
-        with contextlib.redirect_stdout(io.StringIO()):  # traci prints every retry
-            conn = traci.connect(port, numRetries=tries, proc=proc, waitBetweenRetries=wait,
-                                 label=f"warnsim-{port}-{os.getpid()}")
-    except _traci_errors() as exc:
-        if proc.poll() is None:  # it runs but never answered: not left behind
-            proc.kill()
-            proc.wait()
-            if proc.stderr is not None:
-                proc.stderr.close()
-            raise SumoError(f"{name} did not accept a TraCI connection for {source} within "
-                            f"{tries * wait:g} s; it was stopped") from None
-        how, err = _how_it_ended(proc)
-        if proc.stderr is not None:
-            proc.stderr.close()
-        if gui:
-            raise SumoError(f"{name} ended before TraCI could connect ({how}) for {source}"
-                            + (f": {err}" if err else "")) from None
-        raise SumoError(f"SUMO refused {source}: {err or f'{exc} ({how})'}") from None
-    return conn, proc
-
-
-def fresh_reason(scenario: Scenario, extra_args: Sequence[str] = (), gui: bool = False,
-                 reuse: bool = True, road: Road | None = None) -> str | None:
-    """Why an episode of ``scenario`` needs a SUMO started for it alone, in words (``None``:
-    it runs in the process's shared simulation, :class:`_SharedSimulation`); ``road``: the
-    scenario's, when the caller has read it."""
-    if road is None:
-        road = read_road(scenario.sumocfg_path, str(scenario.sumocfg_path), scenario.route)
-    if not reuse:
-        return "asked for (reuse_sumo=False)"
-    if gui:
-        return "the GUI"
-    if extra_args:
-        return "SUMO outputs or extra SUMO options"
-    if scenario.traffic.active:
-        return "SUMO's own traffic (traffic.flows or traffic.route_files) draws from its seed"
-    if road.demand:
-        return (f"the route files of {scenario.sumocfg} insert vehicles of their own "
-                "(they would be in the first episode only)")
-    if road.clocked:
-        return (f"the network of {scenario.sumocfg} has traffic lights or it loads additional "
-                "files (their state runs with SUMO's clock)")
-    return None
-
-
-_release_registered = False
-
-
-def _register_release() -> None:
-    global _release_registered
-    if not _release_registered:
-        atexit.register(release_shared)
-        _release_registered = True
-
-
-def release_shared() -> None:
-    """Close the SUMO simulation kept between episodes, if there is one (before starting
-    libsumo by hand, e.g. in a benchmark)."""
-    shared = _SharedSimulation.current
-    if shared is None:
-        return
-    _SharedSimulation.current = None
-    with contextlib.suppress(Exception):  # already lost: nothing left to close
-        shared.api.close()
-    if shared.proc is not None:
-        shared.proc.wait()
-        if shared.proc.stderr is not None:
-            shared.proc.stderr.close()
-    shared.tmp.cleanup()
+EGO_ROUTE = "__ego_route"
 
 
 class SumoWorld:
     """One SUMO simulation of one scenario episode. Use as a context manager.
 
     ``reset()`` starts SUMO (or, with ``reuse``, takes the process's shared simulation: see
-    :class:`_SharedSimulation`; :attr:`reusing` says whether it does) and inserts every
+    :class:`SharedSimulation`; :attr:`reusing` says whether it does) and inserts every
     vehicle (the scene is then at t = 0);
     ``advance(ego_speed)`` sets the ego's speed for the coming step, runs the dangerous
     vehicle's script and steps SUMO once. ``close()`` ends the episode: it closes the
@@ -513,7 +122,7 @@ class SumoWorld:
         self.fresh_reason = fresh_reason(scenario, self.extra_args, gui, reuse, self.road)
         """Why this episode gets a SUMO of its own (``None``: it runs in the shared one)."""
         self.reusing = self.fresh_reason is None
-        """Whether this episode runs in the process's :class:`_SharedSimulation` (kept
+        """Whether this episode runs in the process's :class:`SharedSimulation` (kept
         running between episodes) rather than in a SUMO started for it alone."""
 
     @property
@@ -537,18 +146,18 @@ class SumoWorld:
         vehicles and the flows (the scenario's geometry was checked when it loaded)."""
         lines = ['<?xml version="1.0" encoding="UTF-8"?>\n<routes>\n']
         if self.sc.route is not None:  # the scenario's own route for the ego's
-            lines.append(f'    <route id="{_EGO_ROUTE}" edges={quoteattr(self.sc.route)}/>\n')
+            lines.append(f'    <route id="{EGO_ROUTE}" edges={quoteattr(self.sc.route)}/>\n')
         for p in init:
-            lines.append(_vtype_xml(f"__{p.vid}", p.vtype, p.max_speed))
+            lines.append(vtype_xml(f"__{p.vid}", p.vtype, p.max_speed))
         for p in init:
             if p.depart is not None:  # its own route, from an edge of its own
                 lines.append(f'    <route id={quoteattr(self._route_of(p))} '
                              f'edges={quoteattr(" ".join(p.depart.edges))}/>\n')
             if vehicles:
-                lines.append(_vehicle_xml(p.vid, f"__{p.vid}", p.lane, p.front, p.speed,
+                lines.append(vehicle_xml(p.vid, f"__{p.vid}", p.lane, p.front, p.speed,
                                           self._route_of(p)))
         for f in self.sc.traffic.flows if vehicles else ():
-            lines.append(_vtype_xml(f"__flow_{f.id}", self.sc.vehicle_types[f.vtype],
+            lines.append(vtype_xml(f"__flow_{f.id}", self.sc.vehicle_types[f.vtype],
                                     f.desired_speed or MAX_SPEED, f.speed_factor))
             end = self.sc.duration if f.end is None else f.end
             lines.append(f'    <flow id={quoteattr(f.id)} type="__flow_{f.id}" '
@@ -564,7 +173,7 @@ class SumoWorld:
         """The route id a vehicle is written on: its own (``depart``), else the ego's."""
         if p is not None and p.depart is not None:
             return f"__route_{p.vid}"
-        return ROUTE_ID if self.sc.route is None else _EGO_ROUTE
+        return ROUTE_ID if self.sc.route is None else EGO_ROUTE
 
     def _write_vehicles(self, init: list[Placement] | None = None) -> Path:
         """The per-episode route file, written into the work directory."""
@@ -590,11 +199,11 @@ class SumoWorld:
         if _open_world is not None and _open_world is not self:
             raise SumoError("one SUMO simulation per process: close the other SumoWorld first")
         init = placements(self.sc)
-        if self.reusing and _SharedSimulation.busy():  # TraCI: another world's episode
+        if self.reusing and SharedSimulation.busy():  # TraCI: another world's episode
             self.reusing = False
             self.fresh_reason = "another world's episode is running in the shared simulation"
         if self.reusing:
-            self.api = _SharedSimulation.attach(self, init)
+            self.api = SharedSimulation.attach(self, init)
             if self.backend == "libsumo":
                 _open_world = self
         elif self.backend == "libsumo":
@@ -611,7 +220,7 @@ class SumoWorld:
         self.started = True
         try:
             return self._first_scene(init)
-        except _lost_errors() as exc:
+        except lost_errors() as exc:
             raise self._lost(exc, starting=True) from None
 
     def _first_scene(self, init: list[Placement]) -> Scene:
@@ -680,14 +289,14 @@ class SumoWorld:
         route = tuple(api.vehicle.getRoute(EGO))
         net = self.road.net_file
         key = (net, os.stat(net).st_mtime_ns, route)
-        frame = _FRAMES.get(key)
+        frame = ROUTE_FRAMES.get(key)
         if frame is None:
-            frame = _FRAMES[key] = _route_frame(api, list(route))
+            frame = ROUTE_FRAMES[key] = route_frame(api, list(route))
         return frame
 
     def _start_traci(self, args: list[str]) -> Any:
         """Start the ``sumo`` (``sumo-gui``) binary for this episode alone and connect."""
-        api, self._proc = _launch_traci(args, str(self.sc.sumocfg_path), self.gui,
+        api, self._proc = launch_traci(args, str(self.sc.sumocfg_path), self.gui,
                                         self.gui_delay_ms)
         return api
 
@@ -699,11 +308,11 @@ class SumoWorld:
         cannot open) as libsumo refuses to start."""
         if self.backend != "traci":
             return exc
-        shared = _SharedSimulation.current
+        shared = SharedSimulation.current
         proc = shared.proc if self.reusing and shared is not None else self._proc
         if proc is None:
             return exc
-        how, err = _how_it_ended(proc)
+        how, err = how_it_ended(proc)
         if starting and proc.returncode is not None and proc.returncode > 0 and err:
             return SumoError(f"SUMO refused {self.sc.sumocfg_path}: {err}")
         return SumoError(f"{self.sc.name}: the {Path(str(proc.args[0])).name} process ended "
@@ -717,7 +326,7 @@ class SumoWorld:
             try:
                 self.api.vehicle.setColor(EGO, WARNING_COLOURS[warning])
                 self.api.vehicle.highlight(EGO, WARNING_COLOURS[warning], -1, 255, 0.5, 0)
-            except _lost_errors() as exc:
+            except lost_errors() as exc:
                 raise self._lost(exc) from None
 
     def close(self, discard: bool = False) -> None:
@@ -730,7 +339,7 @@ class SumoWorld:
             if self.backend == "libsumo":
                 _open_world = None
             if self.reusing and not discard:
-                _SharedSimulation.detach()
+                SharedSimulation.detach()
             elif self.reusing:
                 release_shared()
             elif self.backend == "libsumo":
@@ -738,7 +347,7 @@ class SumoWorld:
             else:
                 try:
                     self.api.close()  # SUMO writes the ends of its outputs
-                except _lost_errors() as exc:
+                except lost_errors() as exc:
                     if not discard:  # the episode's own error, if any, says it already
                         error = self._lost(exc)
         if self._proc is not None:
@@ -815,7 +424,7 @@ class SumoWorld:
         the new scene."""
         try:
             return self._advance(ego_speed)
-        except _lost_errors() as exc:
+        except lost_errors() as exc:
             raise self._lost(exc) from None
 
     def _advance(self, ego_speed: float) -> Scene:
@@ -837,6 +446,3 @@ class SumoWorld:
         return bool(self.collisions)
 
 
-
-__all__ = ["BACKENDS", "DANGEROUS", "EGO", "SUMO_OUTPUTS", "SumoError", "SumoWorld",
-           "fresh_reason", "release_shared", "sumo_binary", "sumo_output_args"]
