@@ -47,20 +47,20 @@ def test_the_aeb_stops_behind_a_6_mps2_brake_where_the_reflex_brake_collides() -
     alone = {"aeb.independent": False}  # the take-over alone, not the independent layer
     reflex = run_episode(sc, load_config(overrides={"takeover.model": "reflex", **alone}),
                          Schedule(schedule), seed=1)
-    assert reflex.summary["collided"] == 1
+    assert reflex.summary.collided == 1
     r = run_episode(sc, load_config(overrides=alone), Schedule(schedule), seed=1)
-    assert r.summary["collided"] == 0 and r.summary["min_gap"] > 1.0
-    modes = [s["true_mode"] for s in r.steps]
+    assert r.summary.collided == 0 and r.summary.min_gap > 1.0
+    modes = [s.true_mode for s in r.steps]
     first = modes.index("AEB")
     assert first == 15 and "AEB" not in modes[:first]
     back = next(i for i in range(first, len(modes)) if modes[i] != "AEB")
     assert modes[back] == "SAFE" and "AEB" not in modes[back:]  # handed back to the driver
-    a = np.array([s["ego_a"] for s in r.steps[first:back]])
+    a = np.array([s.ego_a for s in r.steps[first:back]])
     assert a.min() >= -9.0 - 1e-9
     # the jerk limit, but at the stop, where the speed floor cuts the last step short
     assert np.max(np.abs(np.diff(a[:-1]))) <= 12.65 * 0.1 + 1e-9
     safe = r.belief_labels.index("SAFE")
-    assert all(s["belief"][safe] == 1.0 for s in r.steps[first + 1:back])
+    assert all(s.belief[safe] == 1.0 for s in r.steps[first + 1:back])
 
 
 def test_the_searcher_predicts_the_aeb_exactly() -> None:
@@ -93,7 +93,7 @@ def test_the_searcher_predicts_the_aeb_exactly() -> None:
     assert spine_coll[0] == -1
     steps = r.steps[15:]
     reward = resolve_config(cfg, sc).reward
-    realised = [sum(float(trajectory_reward(s["ego_v"], s["ego_a"], reward))
+    realised = [sum(float(trajectory_reward(s.ego_v, s.ego_a, reward))
                     for s in steps[5 * t:5 * t + 5]) for t in range(len(steps) // 5)]
     n = min(len(realised), search.horizon)
     np.testing.assert_allclose(spine_rew[0, :n], realised[:n], rtol=1e-9, atol=1e-9)

@@ -86,28 +86,27 @@ def test_in_sumo_the_layer_fires_by_the_rule_and_avoids_the_stopped_car() -> Non
     rule holds on the scene SUMO gives, and the ego stops short; off, the ego collides."""
     on = _run("ccrs_50")
     off = _run("ccrs_50", **{"aeb.independent": False})
-    assert off.summary["collided"] == 1 and off.summary["aeb_activations"] == 0
-    assert math.isnan(off.summary["aeb_first_time"])
-    assert on.summary["collided"] == 0 and on.summary["aeb_activations"] == 1
-    first = on.summary["aeb_first_time"]
-    expect = next(s["t"] for s in off.steps
-                  if aeb_triggers(s["ego_v"], s["gap"], s["ego_v"] - s["rel_speed"], 0.0, P,
-                                  0.2, 2.78))
+    assert off.summary.collided == 1 and off.summary.aeb_activations == 0
+    assert math.isnan(off.summary.aeb_first_time)
+    assert on.summary.collided == 0 and on.summary.aeb_activations == 1
+    first = on.summary.aeb_first_time
+    expect = next(s.t for s in off.steps
+                  if aeb_triggers(s.ego_v, s.gap, s.ego_v - s.rel_speed, 0.0, P, 0.2, 2.78))
     assert first == expect
-    labels = [s["true_mode"] for s in on.steps]
+    labels = [s.true_mode for s in on.steps]
     assert labels[round(first / 0.1)] == "AEB"
     assert "AEB" not in labels[:round(first / 0.1)]
     # the same steps up to the trigger
     for a, b in zip(on.steps[:round(first / 0.1)], off.steps, strict=False):
-        assert a["ego_v"] == b["ego_v"] and a["gap"] == b["gap"]
+        assert a.ego_v == b.ego_v and a.gap == b.gap
 
 
 def test_a_method_that_takes_over_first_leaves_the_layer_nothing_to_do() -> None:
     cfg = load_config(None, {"sensors.preset": "ideal"})
     sc = load_scenario(f"{CCR}#ccrs_50")
     res = run_episode(sc, cfg, Schedule([(0.5, WarningLevel.takeover)]), seed=0)
-    assert res.summary["n_takeover"] == 1 and res.summary["aeb_activations"] == 0
-    assert res.summary["collided"] == 0
+    assert res.summary.n_takeover == 1 and res.summary.aeb_activations == 0
+    assert res.summary.collided == 0
 
 
 def test_off_or_never_firing_the_layer_changes_nothing() -> None:
@@ -120,9 +119,8 @@ def test_off_or_never_firing_the_layer_changes_nothing() -> None:
         assert on.summary == off.summary
         assert on.decisions == off.decisions
         for a, b in zip(on.steps, off.steps, strict=True):
-            assert np.array_equal(a["belief"], b["belief"])
-            assert {k: v for k, v in a.items() if k != "belief"} == {
-                k: v for k, v in b.items() if k != "belief"}
+            assert np.array_equal(a.belief, b.belief)
+            assert a == b  # every column but the belief (compared above)
 
 
 def _driver(mode_label: str = "safe") -> GroundTruthDriver:
@@ -162,9 +160,9 @@ def test_a_false_target_is_braked_for_while_the_sensors_see_it() -> None:
     r = _run("steady_following", "none", NUISANCE, 0,
              **{"sensors.preset": "production", "sensors.radar.false_rate": 0.5,
                 "sensors.radar.false_duration": 1.0})
-    labels = [s["true_mode"] for s in r.steps]
+    labels = [s.true_mode for s in r.steps]
     runs = sum(1 for i, x in enumerate(labels) if x == "AEB" and (i == 0 or labels[i - 1] != "AEB"))
-    assert r.summary["aeb_activations"] == runs >= 1
+    assert r.summary.aeb_activations == runs >= 1
     first = labels.index("AEB")
     assert labels[first + 1] == "AEB"  # more than one step
     assert all(x != "BLIND" for x in labels[first:])  # SAFE once handed back

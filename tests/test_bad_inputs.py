@@ -1077,7 +1077,7 @@ def _expand(arg: str, tmp: Path) -> str:
         d = tmp / {"DIR": "sweep_dir", "RUNDIR": "run_dir", "BAREDIR": "bare_dir",
                    "EXPDIR": "exp_dir", "BOTHDIR": "both_dir"}[m.group(1)]
         d.mkdir(exist_ok=True)
-        from warnsim.episode import EPISODE_COLUMNS
+        from warnsim.rows import EPISODE_COLUMNS
 
         csv = ",".join(EPISODE_COLUMNS) + "\n" if m.group(2) == "EMPTY" else m.group(2)
         csv = csv.replace("{EP_HEADER}", ",".join([*EPISODE_COLUMNS, "replicate"]))
@@ -1115,7 +1115,7 @@ method_set: {{}}
 
 def _episode_row(column: str | None = None, value: str | None = None) -> str:
     """A plausible row of ``{EP_HEADER}`` (``{EP_ROW:COLUMN=VALUE}``: with that cell)."""
-    from warnsim.episode import EPISODE_COLUMNS
+    from warnsim.rows import EPISODE_COLUMNS
 
     cells = {c: "0" for c in (*EPISODE_COLUMNS, "replicate")}
     cells.update(scenario="hard_brake", method="ttc", d_gap="13.5", seed="17",

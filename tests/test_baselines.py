@@ -105,10 +105,10 @@ def test_baselines_warn_before_a_blind_driver_would_collide(name, gap) -> None:
     sc = load_scenario(ROOT / "sumo_scenarios" / name / "scenario.yaml")
     cfg = load_config(None, ALONE)
     blind = run_episode(sc, cfg, make_method("none"), seed=0, d_gap=gap, record_steps=False)
-    assert blind.summary["collided"] == 1
+    assert blind.summary.collided == 1
     for method in ("ttc", "rule", "ttc_reissue", "rule_reissue"):
         for seed in range(3):
             r = run_episode(sc, cfg, make_method(method), seed=seed, d_gap=gap,
                             record_steps=False)
-            first = r.summary["first_warning_time"]
-            assert first < blind.summary["collision_time"], (method, seed)
+            first = r.summary.first_warning_time
+            assert first < blind.summary.collision_time, (method, seed)

@@ -147,14 +147,14 @@ def test_causal_searchers_log_their_hypotheses_and_avoid_a_hard_brake() -> None:
     ideal = {**prior, "sensors.preset": "ideal"}
     cv = load_config(overrides={**ideal, "planner.predictor": "constant_velocity"})
     causal = load_config(overrides={**ideal, "planner.predictor": "causal"})
-    assert run_episode(sc, cv, make_method("pomdp"), seed=3).summary["collided"] == 1
+    assert run_episode(sc, cv, make_method("pomdp"), seed=3).summary.collided == 1
     r = run_episode(sc, causal, make_method("pomdp"), seed=3)
-    assert r.summary["collided"] == 0
+    assert r.summary.collided == 0
     assert all(d["hypotheses"].startswith("dangerous:decay=") for d in r.decisions)
     defaults = load_config(overrides=prior)
     assert defaults.planner.predictor.value == "causal"
     r = run_episode(sc, defaults, make_method("pomdp"), seed=3)
-    assert r.summary["collided"] == 0
+    assert r.summary.collided == 0
     logged = [d.get("hypotheses", "") for d in r.decisions]
     assert logged[0] == ""  # at t = 0 no track is confirmed yet (tracker.confirm: 3 cycles)
     assert len(logged) > 10 and all(h.startswith("dangerous:decay=") for h in logged[1:])

@@ -43,9 +43,9 @@ def test_blind_unwarned_driver_collides_and_sumo_reports_it(scenarios, name, gap
     sc = scenarios[name]
     for seed in range(3):
         r = run_episode(sc, load_config(None, ALONE), make_method("none"), seed=seed, d_gap=gap)
-        assert r.summary["collided"] == 1, (name, gap, seed)
-        assert 0.0 < r.summary["collision_time"] < sc.duration
-        assert r.summary["min_gap"] < 0.0  # contact: SUMO's report, and our gap agrees
+        assert r.summary.collided == 1, (name, gap, seed)
+        assert 0.0 < r.summary.collision_time < sc.duration
+        assert r.summary.min_gap < 0.0  # contact: SUMO's report, and our gap agrees
 
 
 @pytest.mark.parametrize(("name", "gap"), CELLS)
@@ -53,8 +53,8 @@ def test_safe_driver_never_collides(scenarios, name, gap) -> None:
     cfg = load_config(None, {"driver.initial_mode": "safe"})
     for seed in range(5):
         r = run_episode(scenarios[name], cfg, make_method("none"), seed=seed, d_gap=gap)
-        assert r.summary["collided"] == 0, (name, gap, seed)
-        assert r.summary["min_gap"] > 0.0
+        assert r.summary.collided == 0, (name, gap, seed)
+        assert r.summary.min_gap > 0.0
         assert len(r.steps) == scenarios[name].n_steps
 
 
@@ -63,9 +63,9 @@ def test_takeover_at_t0_avoids_the_hard_brake_collision(scenarios, gap) -> None:
     for seed in range(5):
         method = make_method("schedule", schedule="0:takeover")
         r = run_episode(scenarios["hard_brake"], load_config(), method, seed=seed, d_gap=gap)
-        assert r.summary["collided"] == 0, (gap, seed)
-        assert r.summary["n_takeover"] == 1 and r.summary["first_warning_time"] == 0.0
-        assert r.summary["warning_cost"] == -1e8
+        assert r.summary.collided == 0, (gap, seed)
+        assert r.summary.n_takeover == 1 and r.summary.first_warning_time == 0.0
+        assert r.summary.warning_cost == -1e8
 
 
 @pytest.mark.parametrize(("name", "gap"), CELLS)
@@ -73,10 +73,10 @@ def test_gap_at_t0_equals_d_gap(scenarios, name, gap) -> None:
     r = run_episode(scenarios[name], load_config(None, ALONE), make_method("none"), seed=0,
                     d_gap=gap)
     first = r.steps[0]
-    assert first["t"] == 0.0
+    assert first.t == 0.0
     if name == "hard_brake":
-        assert first["leader_id"] == "dangerous"
-        assert first["gap"] == pytest.approx(gap, abs=0.01)
+        assert first.leader_id == "dangerous"
+        assert first.gap == pytest.approx(gap, abs=0.01)
     # the cut-in vehicle is not yet in the path at t = 0; its bumper gap is d_gap all the same
     with SumoWorld(scenarios[name].with_gap(gap), seed=0) as world:
         scene = world.reset()
@@ -218,7 +218,7 @@ def test_simulation_is_closed_on_every_path(scenarios) -> None:
     # a fresh simulation starts at once: the failed one was closed
     r = run_episode(scenarios["hard_brake"], load_config(None, ALONE), make_method("none"),
                     seed=0)
-    assert r.summary["collided"] == 1
+    assert r.summary.collided == 1
 
 
 def test_belief_fallbacks_are_counted_in_episodes_csv(scenarios) -> None:
@@ -231,10 +231,10 @@ def test_belief_fallbacks_are_counted_in_episodes_csv(scenarios) -> None:
                                  "planner.max_collision_risk": None})
     r = run_episode(scenarios["hard_brake"], cfg, make_method("pomdp"), seed=0, d_gap=13.5)
     steps = len(r.steps)
-    assert r.summary["belief_fallbacks"] == steps > 0
+    assert r.summary.belief_fallbacks == steps > 0
     ok = run_episode(scenarios["hard_brake"], load_config(), make_method("pomdp"), seed=0,
                      d_gap=13.5)
-    assert ok.summary["belief_fallbacks"] == 0
+    assert ok.summary.belief_fallbacks == 0
 
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from warnsim.config import load_config
 from warnsim.episode import run_episode
 from warnsim.methods import make_method
+from warnsim.rows import EpisodeSummary
 from warnsim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -46,8 +47,8 @@ def _run(sc, mode: str, seed: int, **dms):
     return run_episode(sc, load_config(None, over), make_method("pomdp"), seed=seed)
 
 
-def _warnings(s: dict) -> int:
-    return s["n_text"] + s["n_voice"] + s["n_alarm"] + s["n_takeover"]
+def _warnings(s: EpisodeSummary) -> int:
+    return s.n_text + s.n_voice + s.n_alarm + s.n_takeover
 
 
 def test_off_or_never_delivering_the_camera_changes_nothing() -> None:
@@ -60,17 +61,16 @@ def test_off_or_never_delivering_the_camera_changes_nothing() -> None:
         r = _run(sc, "blind", 0, **dms)
         assert r.summary == ref.summary, dms
         for a, b in zip(r.steps, ref.steps, strict=True):
-            assert np.array_equal(a["belief"], b["belief"]), (dms, a["t"])
-            assert {k: v for k, v in a.items() if k != "belief"} == {
-                k: v for k, v in b.items() if k != "belief"}, (dms, a["t"])
+            assert np.array_equal(a.belief, b.belief), (dms, a.t)
+            assert a == b, (dms, a.t)  # every column but the belief (compared above)
 
 
 def test_the_camera_moves_the_belief_where_the_acceleration_cannot() -> None:
     """The lead 60 m ahead: SAFE and BLIND drive almost alike, the camera tells them apart."""
     sc = _scenarios()["passing_adjacent"]
     for mode, sign in (("safe", -1), ("blind", 1)):
-        off = [_run(sc, mode, s).steps[10]["belief"][1] for s in SEEDS]
-        on = [_run(sc, mode, s, enabled=True).steps[10]["belief"][1] for s in SEEDS]
+        off = [_run(sc, mode, s).steps[10].belief[1] for s in SEEDS]
+        on = [_run(sc, mode, s, enabled=True).steps[10].belief[1] for s in SEEDS]
         assert sign * (np.mean(on) - np.mean(off)) > 0.05, (mode, off, on)
 
 
@@ -84,8 +84,8 @@ def test_with_the_camera_fewer_warnings_to_the_attentive_none_later_to_the_inatt
             assert _warnings(safe[True]) <= _warnings(safe[False]), (name, seed)
             if name in ("brief_brake", "passing_adjacent"):  # nuisance for the attentive
                 assert _warnings(safe[True]) == 0, (name, seed)
-            off, on = blind[False]["first_warning_time"], blind[True]["first_warning_time"]
+            off, on = blind[False].first_warning_time, blind[True].first_warning_time
             assert math.isnan(off) or on <= off, (name, seed, off, on)
             for dms in (False, True):
-                collisions[dms] += safe[dms]["collided"] + blind[dms]["collided"]
+                collisions[dms] += safe[dms].collided + blind[dms].collided
     assert collisions[True] <= collisions[False]

@@ -234,12 +234,12 @@ def test_a_crash_never_scores_above_the_same_drivers_safe_episode() -> None:
                 safe = run_episode(sc, load_config(None, {"driver.initial_mode": "safe", **ALONE}),
                                    make_method("none"), seed=seed, d_gap=gap,
                                    record_steps=False).summary
-                assert crash["collided"] == 1 and safe["collided"] == 0, (path.name, gap)
-                assert crash["reward_traj"] < safe["reward_traj"], (path.name, gap, seed)
-                assert crash["objective"] < safe["objective"]
-                assert crash["collision_cost"] == -1e12 and safe["collision_cost"] == 0.0
-                assert safe["objective"] == pytest.approx(safe["reward_traj"]
-                                                          + safe["warning_cost"])
+                assert crash.collided == 1 and safe.collided == 0, (path.name, gap)
+                assert crash.reward_traj < safe.reward_traj, (path.name, gap, seed)
+                assert crash.objective < safe.objective
+                assert crash.collision_cost == -1e12 and safe.collision_cost == 0.0
+                assert safe.objective == pytest.approx(safe.reward_traj
+                                                          + safe.warning_cost)
 
 
 def test_after_a_collision_the_ego_counts_as_standing_still() -> None:
@@ -250,12 +250,12 @@ def test_after_a_collision_the_ego_counts_as_standing_still() -> None:
     v_d = sc.ego.speed
     a = np.diff(np.append(steps.ego_v.to_numpy(), np.nan)) / sc.step_length
     driven = -cfg.reward.w_v * (steps.ego_v - v_d) ** 2
-    assert r.summary["collided"] == 1
+    assert r.summary.collided == 1
     left = sc.n_steps - len(steps)
     standing = left * -cfg.reward.w_v * v_d ** 2
     # the driven steps' reward (the last step's acceleration is SUMO's, not in steps.csv)
-    assert r.summary["reward_traj"] < driven.sum() + standing + 1e-6
-    assert r.summary["reward_traj"] > driven.sum() + standing - cfg.reward.w_acc * 81 * len(a)
+    assert r.summary.reward_traj < driven.sum() + standing + 1e-6
+    assert r.summary.reward_traj > driven.sum() + standing - cfg.reward.w_acc * 81 * len(a)
 
 
 def test_the_literature_driver_brakes_with_a_jerk_limit_in_sumo() -> None:
@@ -271,7 +271,7 @@ def test_the_literature_driver_brakes_with_a_jerk_limit_in_sumo() -> None:
             a = pd.DataFrame(r.steps).ego_a.to_numpy()
             assert np.all(np.diff(a) >= -12.65 * 0.1 - 1e-6), (method, seed)
             seen_braking |= bool(a.min() < -3.0)
-            assert r.summary["at_decel_limit"] == 0
+            assert r.summary.at_decel_limit == 0
     assert seen_braking
 
 

@@ -38,8 +38,8 @@ def _straight(name: str):
 def _compare(a, b, method: str, gap: float, seed: int, tol: float) -> None:
     ra = run_episode(a, load_config(), make_method(method), seed=seed, d_gap=gap)
     rb = run_episode(b, load_config(), make_method(method), seed=seed, d_gap=gap)
-    for key, va in ra.summary.items():
-        vb = rb.summary[key]
+    for key, va in ra.summary.as_dict().items():
+        vb = rb.summary.as_dict()[key]
         if key == "scenario":
             continue
         if isinstance(va, float):
@@ -220,7 +220,7 @@ def test_traffic_without_lane_changes_and_in_every_method() -> None:
     assert all(len(v) == 1 for v in lanes.values())
     for method in METHOD_NAMES:
         r = run_episode(load_scenario(MOTORWAY), load_config(), make_method(method), seed=2)
-        assert r.summary["scenario"] == "motorway"
+        assert r.summary.scenario == "motorway"
 
 
 @pytest.mark.parametrize(("over", "key", "words"), [

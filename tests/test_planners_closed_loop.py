@@ -34,7 +34,7 @@ def test_pomdp_variants_never_collide_over_50_seeds(method, name, gap) -> None:
     # in 2-3 and pomdp_delay in 5-10 of these 50 cut_in 8.5 m drivers (the 0.5/0.5 prior)
     cfg = load_config(None, PAPER)
     collided = [run_episode(SCEN[name], cfg, make_method(method), seed=s, d_gap=gap,
-                            record_steps=False).summary["collided"] for s in range(50)]
+                            record_steps=False).summary.collided for s in range(50)]
     assert sum(collided) == 0
 
 
@@ -87,7 +87,7 @@ def test_mdp_true_is_an_oracle_and_mdp_is_not() -> None:
     assert make_method("mdp_true").oracle and not make_method("mdp").oracle
     r = run_episode(SCEN["hard_brake"], load_config(None, PAPER), make_method("mdp_true"),
                     seed=0, d_gap=8.5)
-    assert r.summary["collided"] == 0 and r.summary["n_alarm"] >= 1
+    assert r.summary.collided == 0 and r.summary.n_alarm >= 1
     roots = [d["roots"] for d in r.decisions]
     assert roots[0] == "BLIND:1"  # the truth, not the 0.5/0.5 prior
 
@@ -103,9 +103,9 @@ def test_pomdp_does_not_alarm_drivers_whose_reaction_is_just_beginning() -> None
     at_1s = []
     for s in range(10):
         r = run_episode(SCEN["cut_in"], cfg, make_method("pomdp"), seed=s, d_gap=8.5)
-        assert r.summary["collided"] == 0
-        at_1s += [st["warning"] for st in r.steps if abs(st["t"] - 1.0) < 1e-9]
+        assert r.summary.collided == 0
+        at_1s += [st.warning for st in r.steps if abs(st.t - 1.0) < 1e-9]
     assert len(at_1s) == 10 and "alarm" not in at_1s
     old = load_config(overrides={**prior, "planner.belief_floor": 1e-3})
     r = run_episode(SCEN["cut_in"], old, make_method("pomdp"), seed=0, d_gap=8.5)
-    assert [st["warning"] for st in r.steps if abs(st["t"] - 1.0) < 1e-9] == ["alarm"]
+    assert [st.warning for st in r.steps if abs(st.t - 1.0) < 1e-9] == ["alarm"]

@@ -45,9 +45,9 @@ def test_hazards_collide_unwarned_and_nuisance_cases_are_harmless(path: str) -> 
     assert sc.name == f"{sc.protocol.family}.{sc.protocol.case}"
     r = run_episode(sc, load_config(None, ALONE), make_method("none"), seed=0, record_steps=False)
     if sc.protocol.kind == "hazard":
-        assert r.summary["collided"] == 1
+        assert r.summary.collided == 1
     else:
-        assert r.summary["collided"] == 0 and r.summary["min_ttc"] > 6.0
+        assert r.summary.collided == 0 and r.summary.min_ttc > 6.0
 
 
 def _row(**kw: float) -> dict:

@@ -45,9 +45,9 @@ def test_ttc_and_drac_agree_with_sumo_ssm(tmp_path: Path, name: str) -> None:
     r = run_episode(sc, load_config(), make_method("schedule", schedule="1.5:voice"), seed=3,
                     d_gap=13.5, sumo_args=ssm_args(out))
     steps = r.steps
-    gap = np.array([s["gap"] for s in steps])
-    v = np.array([s["ego_v"] for s in steps])
-    v_lead = v - np.array([s["rel_speed"] for s in steps])
+    gap = np.array([s.gap for s in steps])
+    v = np.array([s.ego_v for s in steps])
+    v_lead = v - np.array([s.rel_speed for s in steps])
     ours_ttc, ours_drac = metrics.ttc(gap, v, v_lead), metrics.drac(gap, v, v_lead)
     compared = 0
     first_ssm = None
@@ -66,8 +66,8 @@ def test_ttc_and_drac_agree_with_sumo_ssm(tmp_path: Path, name: str) -> None:
             assert float(drac) == pytest.approx(ours_drac[k], rel=TOL, abs=1e-5), (t, "DRAC")
             compared += 1
     assert compared >= 15
-    first_ours = next(s["t"] for s, x in zip(steps, ours_ttc, strict=True) if np.isfinite(x)
-                      and s["leader_id"] == "dangerous")
+    first_ours = next(s.t for s, x in zip(steps, ours_ttc, strict=True) if np.isfinite(x)
+                      and s.leader_id == "dangerous")
     if name == "cut_in":  # warnsim sees the cut-in from the lane overlap, SSM from the switch
         assert first_ours < first_ssm
     else:

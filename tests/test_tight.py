@@ -46,14 +46,14 @@ def test_the_family_loads() -> None:
 def _onset(steps: list[dict]) -> dict | None:
     """The report's onset: the first decision at which the ego closes on the vehicle in its
     path (``warnsim.report.protocols.avoidable``)."""
-    return next((s for s in steps if s["warning"] != "" and math.isfinite(s["ttc"])), None)
+    return next((s for s in steps if s.warning != "" and math.isfinite(s.ttc)), None)
 
 
 def _takeover(sc, t: float, seed: int) -> int:
     r = run_episode(sc, load_config(None, ALONE), Schedule([(t, WarningLevel.takeover)]),
                     seed=seed,
                     record_steps=False)
-    return int(r.summary["collided"])
+    return int(r.summary.collided)
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -62,11 +62,11 @@ def test_collides_unwarned_avoided_at_the_onset_not_later(case: str) -> None:
     t_on, gap_on = ONSETS[case]
     for seed in SEEDS:
         r = run_episode(sc, load_config(None, ALONE), make_method("none"), seed=seed)
-        assert r.summary["collided"] == 1
+        assert r.summary.collided == 1
         onset = _onset(r.steps)
         # the hazard's onset, not the ego's noise: a finite TTC of a few seconds at most
-        assert onset is not None and onset["t"] == pytest.approx(t_on)
-        assert onset["gap"] == pytest.approx(gap_on, abs=0.3) and onset["ttc"] < 20.0
+        assert onset is not None and onset.t == pytest.approx(t_on)
+        assert onset.gap == pytest.approx(gap_on, abs=0.3) and onset.ttc < 20.0
         assert _takeover(sc, t_on, seed) == 0
         assert _takeover(sc, t_on + LATE, seed) == 1
 

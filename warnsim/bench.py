@@ -6,9 +6,12 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from warnsim.methods.planners import PlannerMethod
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -107,7 +110,7 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
             t0 = time.perf_counter()
             r = run_episode(scenario, cfg, make_method(method), seed=seed0 + i,
                             record_steps=False, **kw)
-            if i >= skip and (keep_collided or not r.summary["collided"]):
+            if i >= skip and (keep_collided or not r.summary.collided):
                 times.append(time.perf_counter() - t0)
         return times, r
 
@@ -124,7 +127,7 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
         for i in range(n):  # one of each in turn: a slow spell of the machine slows all three
             times, r = episodes(safe, "none", 1, seed0=i)
             full += times
-            full_collided += int(r.summary["collided"])
+            full_collided += int(r.summary.collided)
             floor.append(bare.run())
             if i % 2 == 0:
                 pomdp += episodes(prior, "pomdp", 1, keep_collided=False, seed0=i // 2)[0]
@@ -132,7 +135,7 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     out["pomdp"] = _stats(pomdp)
     out["bare_sumo"] = {**_stats(floor), "sim_time_s": bare.sim_time}
     blind, r = episodes(load_config(None, PAPER_SETTINGS), "none", n, skip=warmup)
-    out["blind"] = {**_stats(blind), "collided_last": r.summary["collided"]}
+    out["blind"] = {**_stats(blind), "collided_last": r.summary.collided}
     out["fresh_full"] = _stats(episodes(safe, "none", max(20, n // 4), skip=2,
                                         reuse_sumo=False)[0])
     for label, path in (("curved_full", ROOT / "sumo_scenarios" / "curved" / "hard_brake.yaml"),
@@ -186,18 +189,18 @@ def planner_scene(t_probe: float = 1.0, d_gap: float = 13.5,
     captured: dict[str, Any] = {"scenes": []}
 
     class Probe(Schedule):
-        def observe(self, scene):  # type: ignore[no-untyped-def]
+        def observe(self, scene):
             if "obs" not in captured:
                 captured["scenes"].append(scene)
 
-        def decide(self, obs, belief):  # type: ignore[no-untyped-def]
+        def decide(self, obs, belief):
             if abs(obs.t - t_probe) < 1e-9 and "obs" not in captured:
                 import copy
 
                 captured.update(obs=obs, belief=copy.deepcopy(belief), ctx=self._ctx)
             return super().decide(obs, belief)
 
-        def reset(self, ctx):  # type: ignore[no-untyped-def]
+        def reset(self, ctx):
             self._ctx = ctx
             super().reset(ctx)
 
@@ -250,13 +253,13 @@ def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
             ("pomdp_delay", "pomdp_delay_causal_production", p_ctx, perceived),
             ("pomdp", "pomdp_learned_risk", l_ctx, learned),
             ("pomdp_delay", "pomdp_delay_learned_risk", l_ctx, learned)):
-        method = make_method(name)
+        method = cast("PlannerMethod", make_method(name))
         method.reset(c)
         for scene in seen:  # the causal predictor's sensor stream up to the decision
             method.observe(scene)
         if "causal" in label or "learned" in label:
-            out[f"{label}_worlds"] = len(method.predictor.worlds(  # type: ignore[attr-defined]
-                o.scene, o.t, method.search.n_steps, method.search.dt))  # type: ignore[attr-defined]
+            out[f"{label}_worlds"] = len(method.predictor.worlds(
+                o.scene, o.t, method.search.n_steps, method.search.dt))
         for _ in range(warmup):
             method.decide(o, b)
         times = []
@@ -270,9 +273,10 @@ def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
         out[f"{label}_choice"] = method.decide(o, b).name
     spec = importlib.util.spec_from_file_location("reference_search",
                                                   ROOT / "tests" / "reference_search.py")
-    mod = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-    spec.loader.exec_module(mod)  # type: ignore[union-attr]
-    mdp = make_method("mdp")
+    assert spec is not None and spec.loader is not None  # the file is the repository's own
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    mdp = cast("PlannerMethod", make_method("mdp"))
     mdp.reset(ctx)
     ref = mod.ReferenceSearch(ctx.cfg, ctx.model, mdp.search.transition, ctx.decision_steps)
     root, _ = mdp.roots(obs, belief)

@@ -5,17 +5,15 @@ Every command is ``main(args)`` over one parser, so tests call it directly."""
 from __future__ import annotations
 
 import argparse
-import contextlib
-import errno
 import math
 import os
 import sys
-import tempfile
 import typing
 from collections.abc import Sequence
 from pathlib import Path
 
 from warnsim.config import ConfigError, dump_yaml, load_config, parse_override, split_overrides
+from warnsim.paths import PATH_ERRNOS, UsageError, not_empty, os_error, out_dir, out_file
 
 CONNECT_TIMEOUT_S = 10.0
 """``--connect-timeout`` when not given: seconds to wait for a Dask scheduler."""
@@ -23,155 +21,11 @@ GUI_DELAY_MS = 100.0
 """``--gui-delay`` when not given: real milliseconds per simulation step in sumo-gui."""
 
 
-PATH_ERRNOS = frozenset({errno.ENAMETOOLONG, errno.ELOOP, errno.EACCES, errno.EPERM,
-                         errno.ENOTDIR, errno.EISDIR, errno.ENOENT, errno.EROFS})
-"""``OSError`` s that say a path (a scenario, configuration or plug-in file the user named)
-cannot be used as given: one line naming the path, exit status 2, wherever they are met."""
-
-
-class UsageError(Exception):
-    """A bad command-line input: one line on stderr, exit status 2."""
-
-
 class _Parser(argparse.ArgumentParser):
     """argparse with its errors on one line (no usage block), exit status 2."""
 
     def error(self, message: str) -> typing.NoReturn:
         self.exit(2, f"warnsim: error: {self.prog}: {message} (see {self.prog} --help)\n")
-
-
-def _not_a_directory(path: Path) -> Path | None:
-    """The first of ``path`` and its parents that exists but is not a directory (a missing
-    directory could not be made under it), or ``None``."""
-    top = path
-    while not top.exists():  # False too where a parent is a file
-        if top.is_symlink():
-            return top
-        if top == top.parent:
-            return None
-        top = top.parent
-    return None if top.is_dir() else top
-
-
-def _refuse_under(bad: Path | None, option: str, path: str) -> None:
-    """Refuse ``path`` when :func:`_not_a_directory` found ``bad`` on its way."""
-    if bad is not None:
-        kind = "a broken symbolic link" if bad.is_symlink() else "a file, not a directory"
-        raise UsageError(f"{option} {path}: {bad} is {kind}")
-
-
-def _unwritable(path: Path) -> str | None:
-    """Why the directory ``path`` cannot take a file, ``None`` if it can: the missing part of
-    it and a file in it are created and removed again (permission bits say nothing for root
-    or on a read-only mount; only writing does)."""
-    missing = []
-    top = path
-    while not top.exists():
-        missing.append(top)
-        top = top.parent
-    created: list[Path] = []
-    try:
-        for d in reversed(missing):
-            d.mkdir()
-            created.append(d)
-        fd, probe = tempfile.mkstemp(dir=path, prefix=".warnsim-probe-")
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as exc:
-        if len(created) < len(missing):
-            return f"cannot create directory {exc.filename} ({exc.strerror})"
-        return f"cannot create a file in {path} ({exc.strerror})"
-    finally:
-        for d in reversed(created):
-            with contextlib.suppress(OSError):
-                d.rmdir()
-    return None
-
-
-def _os_error(option: str, path: str, exc: OSError) -> UsageError:
-    """An ``OSError`` met while checking ``path`` (a name too long, a loop of symbolic links,
-    no permission to look, a file where a directory belongs), as one line."""
-    where = f" ({exc.filename})" if exc.filename and str(exc.filename) != path else ""
-    return UsageError(f"{option} {path}: cannot be used: {exc.strerror or exc}{where}")
-
-
-def _not_empty(path: str, option: str, what: str = "a directory (the current one is '.')"
-               ) -> None:
-    if not path:
-        raise UsageError(f"{option}: is empty; give {what}")
-
-
-def _taken_by_directories(out: Path, option: str, names: Sequence[str]) -> None:
-    """Refuse, before any work, an output file name of ``out`` that is taken by a directory
-    (or by anything else that is not a file) where the command would write a file."""
-    for name in names:
-        p = out / name
-        if p.exists() and not p.is_file():
-            kind = "a directory" if p.is_dir() else "not a regular file"
-            raise UsageError(f"{option} {out}: {p} is {kind}; the command writes a file there "
-                             "(remove it or choose another directory)")
-
-
-def _out_dir(path: str, option: str = "--out", subdirs: Sequence[str] = (),
-             files: Sequence[str] = ()) -> Path:
-    """An output directory that can be written (and, where they exist already, its
-    ``subdirs``), checked before any work; a missing one is made later, by the command.
-    ``files``: names the command writes in it, which must not be directories. Empty paths
-    and the ``OSError`` s of looking at the path are one-line :class:`UsageError` s."""
-    _not_empty(path, option)
-    try:
-        return _check_out_dir(path, option, subdirs, files)
-    except OSError as exc:
-        raise _os_error(option, path, exc) from None
-
-
-def _check_out_dir(path: str, option: str, subdirs: Sequence[str], files: Sequence[str]
-                   ) -> Path:
-    out = Path(path)
-    bad = _not_a_directory(out)
-    if bad == out and not bad.is_symlink():
-        raise UsageError(f"{option} {path}: exists and is not a directory")
-    _refuse_under(bad, option, path)
-    for d in [out, *(out / s for s in subdirs if (out / s).exists())]:
-        if d != out and not d.is_dir():
-            raise UsageError(f"{option} {path}: {d} exists and is not a directory")
-        why = _unwritable(d)
-        if why is not None:
-            raise UsageError(f"{option} {path}: not writable: {why}")
-    if out.is_dir():
-        _taken_by_directories(out, option, files)
-    return out
-
-
-def _out_file(path: str, option: str = "--out") -> Path:
-    """An output file that can be written, checked like :func:`_out_dir`: not a directory,
-    in an existing directory that takes a file."""
-    _not_empty(path, option, "a file name")
-    try:
-        return _check_out_file(path, option)
-    except OSError as exc:
-        raise _os_error(option, path, exc) from None
-
-
-def _check_out_file(path: str, option: str) -> Path:
-    out = Path(path)
-    if out.is_dir():
-        raise UsageError(f"{option} {path}: is a directory; give a file name")
-    parent = out.parent
-    bad = _not_a_directory(parent)
-    _refuse_under(bad, option, path)
-    if not parent.is_dir():
-        raise UsageError(f"{option} {path}: its directory {parent} does not exist")
-    why = _unwritable(parent)
-    if why is None and out.exists():
-        try:
-            with out.open("a"):  # opened to append, left as it is
-                pass
-        except OSError as exc:
-            why = f"cannot open it for writing ({exc.strerror})"
-    if why is not None:
-        raise UsageError(f"{option} {path}: not writable: {why}")
-    return out
 
 
 def _check_display() -> None:
@@ -248,7 +102,7 @@ def _cmd_run(ns: argparse.Namespace) -> int:
         _check_display()
     from warnsim.report import RUN_OUTPUTS
 
-    out = _out_dir(ns.out, files=(*RUN_OUTPUTS, *(f"{k}.xml" for k in kinds)))
+    out = out_dir(ns.out, files=(*RUN_OUTPUTS, *(f"{k}.xml" for k in kinds)))
     _refuse_a_sweeps_directory(out, ns.out)
     timeout = _episode_timeout(ns)
     cfg_over, sc_over = split_overrides(_overrides(ns.set))
@@ -289,10 +143,10 @@ def _cmd_run(ns: argparse.Namespace) -> int:
     (out / "scenario.yaml").write_text(dump_yaml(dataclasses.replace(scenario,
                                                                      sumocfg=sumocfg)))
     s = result.summary
-    print(f"{s['scenario']} d_gap={s['d_gap']} method={s['method']} seed={s['seed']}: "
-          f"collided={s['collided']} reward_traj={s['reward_traj']:.2f} "
-          f"warnings={s['n_text']}/{s['n_voice']}/{s['n_alarm']}/{s['n_takeover']} "
-          f"(text/voice/alarm/takeover) aeb_layer={s['aeb_activations']} -> {out}")
+    print(f"{s.scenario} d_gap={s.d_gap} method={s.method} seed={s.seed}: "
+          f"collided={s.collided} reward_traj={s.reward_traj:.2f} "
+          f"warnings={s.n_text}/{s.n_voice}/{s.n_alarm}/{s.n_takeover} "
+          f"(text/voice/alarm/takeover) aeb_layer={s.aeb_activations} -> {out}")
     return 0
 
 
@@ -336,7 +190,7 @@ def _cmd_sweep(ns: argparse.Namespace) -> int:
                              f"{ns.sumo_output_replicates} (to keep no SUMO outputs, give "
                              "no --sumo-output)")
     timeout = _episode_timeout(ns)
-    _out_dir(ns.out, subdirs=("parts", "configs", "steps", "sumo"), files=SWEEP_OUTPUTS)
+    out_dir(ns.out, subdirs=("parts", "configs", "steps", "sumo"), files=SWEEP_OUTPUTS)
     return run_cli(ns.experiment, ns.out, ns.workers, ns.executor, ns.scheduler, ns.seeds,
                    ns.resume, ns.steps,
                    CONNECT_TIMEOUT_S if ns.connect_timeout is None else ns.connect_timeout,
@@ -347,13 +201,13 @@ def _cmd_sweep(ns: argparse.Namespace) -> int:
 def _cmd_report(ns: argparse.Namespace) -> int:
     from warnsim.report import report
 
-    _not_empty(ns.dir, "report DIR")
+    not_empty(ns.dir, "report DIR")
     try:
         is_dir = Path(ns.dir).is_dir()
     except OSError as exc:
-        raise _os_error("report DIR", ns.dir, exc) from None
+        raise os_error("report DIR", ns.dir, exc) from None
     if is_dir:  # else report's own error: not a sweep's directory
-        _out_dir(ns.dir, "report DIR", subdirs=("figures",) if not ns.no_figures else ())
+        out_dir(ns.dir, "report DIR", subdirs=("figures",) if not ns.no_figures else ())
     res = report(ns.dir, with_figures=not ns.no_figures)
     print(f"report: {res['cells']} cells -> {ns.dir}/summary.csv, summary.md"
           + (f", protocols.csv, protocols.md ({res['protocol_cells']} cells)"
@@ -375,7 +229,7 @@ def _cmd_schema(ns: argparse.Namespace) -> int:
 
     from warnsim.schema import schema
 
-    out = None if ns.out is None else _out_file(ns.out)
+    out = None if ns.out is None else out_file(ns.out)
     text = json.dumps(schema(ns.kind), indent=2, sort_keys=False) + "\n"
     if out is None:
         sys.stdout.write(text)

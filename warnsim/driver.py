@@ -100,14 +100,14 @@ class DriverModel:
                                a_prev: float | None = None) -> tuple[float, float, float]:
         """:meth:`behaviour_means` for one scene, in plain floats (the closed loop's hot path)."""
         v0 = self.idm.v0
+        assert v0 is not None  # from_config set it
         if self.cah:
             p = self.idm
             safe = idm_cah_scalar(float(v), float(v_lead), float(gap), float(a_lead),
-                                  float(v0), p.T, p.s0, p.a, p.b, p.delta,  # type: ignore[arg-type]
-                                  self.coolness)
+                                  float(v0), p.T, p.s0, p.a, p.b, p.delta, self.coolness)
         else:
-            safe = idm_accel_scalar(v, v_lead, gap, self.idm, v0)  # type: ignore[arg-type]
-        blind = idm_accel_scalar(v, v, math.inf, self.idm, v0)  # type: ignore[arg-type]
+            safe = idm_accel_scalar(v, v_lead, gap, self.idm, v0)
+        blind = idm_accel_scalar(v, v, math.inf, self.idm, v0)
         brake = self.a_decelerate
         if a_prev is not None and self.jerk_max < math.inf:
             floor = a_prev - self.jerk_max * self.step_length
@@ -148,6 +148,8 @@ class GroundTruthDriver:
         self.by_layer = False  # whether the independent layer engaged it
         self.a_prev = 0.0
         self.responds = True  # False: a non-responder, whom text, voice and alarm never reach
+        self.T_D = math.nan  # this driver's reaction delay and reflex brake, s (from_config)
+        self.T_R = math.nan
 
     @classmethod
     def from_config(cls, cfg: Config, model: DriverModel, rng: np.random.Generator

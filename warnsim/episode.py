@@ -60,6 +60,7 @@ from warnsim.methods import (
 from warnsim.metrics import episode_measures
 from warnsim.modes import ModeSpace
 from warnsim.rewards import trajectory_reward_scalar
+from warnsim.rows import EpisodeSummary, StepRow
 from warnsim.scenario import Scenario
 from warnsim.scene import time_to_collision
 from warnsim.sensors import Perception
@@ -67,18 +68,9 @@ from warnsim.sumo.launch import sumo_output_args
 from warnsim.sumo.world import SumoWorld
 from warnsim.warning import WarningLevel
 
-EPISODE_COLUMNS = (
-    "scenario", "method", "d_gap", "seed", "collided", "collision_time", "reward_traj",
-    "warning_cost", "n_text", "n_voice", "n_alarm", "n_takeover", "min_gap", "min_ttc",
-    "max_decel", "first_warning_time", "max_jerk", "min_thw", "max_drac", "belief_fallbacks",
-    "first_warning_ttc", "at_decel_limit", "collision_cost", "objective", "responds",
-    "aeb_activations", "aeb_first_time",
-)
 DECEL_LIMIT_TOL = 0.05
 """An episode is "at the deceleration limit" when its largest applied deceleration comes
 within this many m/s^2 of ``vehicle.decel_max`` (SUMO's speeds carry rounding)."""
-STEP_COLUMNS = ("t", "ego_s", "ego_v", "ego_a", "leader_id", "gap", "rel_speed", "ttc",
-                "true_mode", "warning")
 
 
 def resolve_config(cfg: Config, scenario: Scenario) -> Config:
@@ -106,8 +98,9 @@ def check_sensors(cfg: Config, scenario: Scenario) -> None:
 
     step = scenario.step_length
     preset = cfg.sensors.preset.value
-    latencies = [(f"sensors.{name}.latency", getattr(cfg.sensors, name).latency, name)
-                 for name in ("radar", "camera")]
+    latencies: list[tuple[str, float, str | None]] = [
+        (f"sensors.{name}.latency", getattr(cfg.sensors, name).latency, name)
+        for name in ("radar", "camera")]
     if cfg.driver_monitoring.enabled:
         latencies.append(("driver_monitoring.latency", cfg.driver_monitoring.latency, None))
     for key, latency, sensor in latencies:
@@ -121,13 +114,84 @@ def check_sensors(cfg: Config, scenario: Scenario) -> None:
                               f"step_length ({step} s), got {latency}{whose}")
 
 
+@dataclass(slots=True)
+class EpisodeTally:
+    """What an episode accumulates step by step for its summary row: the true gap, speed
+    and lead speed of every step (and of the final state), the applied accelerations, the
+    rewards, the warnings and the AEB layer's activations."""
+
+    reward: float = 0.0
+    warning_cost: float = 0.0
+    counts: dict[WarningLevel, int] = field(
+        default_factory=lambda: dict.fromkeys(WarningLevel, 0))
+    gaps: list[float] = field(default_factory=list)
+    speeds: list[float] = field(default_factory=list)
+    lead_speeds: list[float] = field(default_factory=list)
+    accels: list[float] = field(default_factory=list)
+    first_warning: float = math.nan
+    first_warning_ttc: float = math.nan
+    collision_time: float = math.nan
+    aeb_activations: int = 0
+    aeb_first: float = math.nan
+
+    def sample(self, gap: float, v: float, v_lead: float) -> None:
+        """The true gap (m), the ego's speed and its leader's (m/s) at a step's start."""
+        self.gaps.append(gap)
+        self.speeds.append(v)
+        self.lead_speeds.append(v_lead)
+
+    def warned(self, warning: WarningLevel, cost: float, t: float, ttc: float) -> None:
+        """A warning other than none, at ``t`` (s) with the true ``ttc`` (s) then."""
+        self.counts[warning] += 1
+        self.warning_cost += cost
+        if math.isnan(self.first_warning):
+            self.first_warning, self.first_warning_ttc = t, ttc
+
+    def aeb_fired(self, t: float) -> None:
+        """The independent AEB layer fired at ``t`` (s)."""
+        self.aeb_activations += 1
+        if math.isnan(self.aeb_first):
+            self.aeb_first = t
+
+    def stepped(self, reward: float, a_applied: float) -> None:
+        """A step's reward and the acceleration SUMO applied (m/s^2)."""
+        self.reward += reward
+        self.accels.append(a_applied)
+
+    def summary(self, scenario: Scenario, method: str, seed: int, cfg: Config, dt: float,
+                belief_fallbacks: int, responds: bool) -> EpisodeSummary:
+        """The episode's row (the rewards after a collision already added)."""
+        collided = not math.isnan(self.collision_time)
+        collision_cost = -cfg.planner.collision_penalty if collided else 0.0
+        measures = episode_measures(np.array(self.gaps), np.array(self.speeds),
+                                    np.array(self.lead_speeds), np.array(self.accels), dt)
+        counts = self.counts
+        return EpisodeSummary(
+            scenario=scenario.name, method=method, d_gap=scenario.dangerous.d_gap, seed=seed,
+            collided=int(collided), collision_time=self.collision_time,
+            reward_traj=self.reward, warning_cost=self.warning_cost,
+            n_text=counts[WarningLevel.text], n_voice=counts[WarningLevel.voice],
+            n_alarm=counts[WarningLevel.alarm], n_takeover=counts[WarningLevel.takeover],
+            min_gap=measures["min_gap"], min_ttc=measures["min_ttc"],
+            max_decel=measures["max_decel"], first_warning_time=self.first_warning,
+            max_jerk=measures["max_jerk"], min_thw=measures["min_thw"],
+            max_drac=measures["max_drac"], belief_fallbacks=belief_fallbacks,
+            first_warning_ttc=self.first_warning_ttc,
+            at_decel_limit=int(measures["max_decel"]
+                               >= cfg.vehicle.decel_max - DECEL_LIMIT_TOL),
+            collision_cost=collision_cost,
+            objective=self.reward + self.warning_cost + collision_cost,
+            responds=int(responds), aeb_activations=self.aeb_activations,
+            aeb_first_time=self.aeb_first)
+
+
 @dataclass
 class EpisodeResult:
     """The episode's summary row, its per-step rows, its decision log and the wall time of
     each decision (ms; kept apart from the log, which is deterministic given the seed)."""
 
-    summary: dict[str, Any]
-    steps: list[dict[str, Any]] = field(default_factory=list)
+    summary: EpisodeSummary
+    steps: list[StepRow] = field(default_factory=list)
     belief_labels: tuple[str, ...] = ()
     decisions: list[dict[str, Any]] = field(default_factory=list)
     decision_wall_ms: list[tuple[float, float]] = field(default_factory=list)
@@ -154,11 +218,12 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     every = decision_steps(cfg, scenario)
     check_sensors(cfg, scenario)
     check_method(method, cfg, scenario)
-    model = DriverModel.from_config(cfg, cfg.reward.v_desire, dt)  # type: ignore[arg-type]
+    v_desire = cfg.reward.v_desire
+    assert v_desire is not None  # resolve_config set it
+    model = DriverModel.from_config(cfg, v_desire, dt)
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     truth = cfg.truth_config
-    truth_model = model if truth is cfg else DriverModel.from_config(
-        truth, cfg.reward.v_desire, dt)  # type: ignore[arg-type]
+    truth_model = model if truth is cfg else DriverModel.from_config(truth, v_desire, dt)
     driver = GroundTruthDriver.from_config(truth, truth_model, rng)
     nominal = ModeSpace.cached(seconds_to_steps(cfg.driver.T_D.nominal, dt),
                                seconds_to_steps(cfg.driver.T_R.nominal, dt))
@@ -171,22 +236,14 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     costs = cfg.reward.warning_cost
     rp = cfg.reward
 
-    steps: list[dict[str, Any]] = []
+    steps: list[StepRow] = []
     decisions: list[dict[str, Any]] = []
     wall_ms: list[tuple[float, float]] = []
-    counts = dict.fromkeys(WarningLevel, 0)
-    reward = warning_cost = 0.0
-    gaps: list[float] = []
-    speeds: list[float] = []
-    lead_speeds: list[float] = []
-    accels: list[float] = []
-    first_warning = first_warning_ttc = math.nan
-    collision_time = math.nan
+    tally = EpisodeTally()
 
     layer = (np.array(cfg.takeover.vector(truth_model.decel_max, dt))
              if cfg.aeb.independent else None)  # the independent AEB layer's braking
     layer_margin, layer_speed = cfg.aeb.trigger_margin, cfg.aeb.min_speed
-    aeb_activations, aeb_first = 0, math.nan
     a_before = 0.0  # the ego's applied acceleration of the step before (the jerk limit's)
     extra = [*sumo_args, *sumo_output_args(sumo_outputs or {})]
     with SumoWorld(scenario, seed, extra_args=extra, backend=backend, gui=gui,
@@ -196,9 +253,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             t = round(k * dt, 9)
             li, gap, v_lead = scene.leader()
             ttc = time_to_collision(gap, scene.ego_v, v_lead)
-            gaps.append(gap)
-            speeds.append(scene.ego_v)
-            lead_speeds.append(v_lead)
+            tally.sample(gap, scene.ego_v, v_lead)
             if perceive is None:
                 seen, pli, pgap, pv_lead, pttc = scene, li, gap, v_lead, ttc
             else:  # what the car knows: the perceived scene
@@ -222,29 +277,24 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 belief.predict(warning)
                 world.show_warning(warning.name)
                 if warning is not WarningLevel.none:
-                    counts[warning] += 1
-                    warning_cost += costs.of(warning.name)
-                    if math.isnan(first_warning):
-                        first_warning, first_warning_ttc = t, ttc
+                    tally.warned(warning, costs.of(warning.name), t, ttc)
             v = scene.ego_v
             a_lead = float(scene.a[li]) if li >= 0 else 0.0
             pa_lead = a_lead if seen is scene else (float(seen.a[pli]) if pli >= 0 else 0.0)
             if layer is not None and not driver.aeb_active and aeb_triggers(
                     v, pgap, pv_lead, pa_lead, layer, layer_margin, layer_speed):
                 driver.engage(layer, layer=True)  # whatever the method decided
-                aeb_activations += 1
-                if math.isnan(aeb_first):
-                    aeb_first = t
+                tally.aeb_fired(t)
             a = driver.act(v, gap, v_lead, a_lead, (pgap, pv_lead, pa_lead))
             eyes = None if monitor is None else monitor.read(driver.mode.behaviour)
             v_next = max(0.0, v + a * dt)
             if record_steps:
-                steps.append({
-                    "t": t, "ego_s": scene.ego_s, "ego_v": v, "ego_a": a, "leader_id": scene.ids[li]
-                    if li >= 0 else "", "gap": gap, "rel_speed": v - v_lead if li >= 0 else
-                    math.nan, "ttc": ttc, "true_mode": driver.label,
-                    "warning": warning.name if decided else "", "belief": belief.belief.copy(),
-                })
+                steps.append(StepRow(
+                    t=t, ego_s=scene.ego_s, ego_v=v, ego_a=a,
+                    leader_id=scene.ids[li] if li >= 0 else "", gap=gap,
+                    rel_speed=v - v_lead if li >= 0 else math.nan, ttc=ttc,
+                    true_mode=driver.label, warning=warning.name if decided else "",
+                    belief=belief.belief.copy()))
             scene = world.advance(v_next)
             a_applied = (scene.ego_v - v) / dt  # as SUMO measured it: what the sensors see
             if driver.aeb_active:  # the system brakes: no evidence about the driver
@@ -253,36 +303,14 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 belief.observe_step(v, pgap, pv_lead, a_applied, pa_lead, a_before, eyes)
             a_before = a_applied
             driver.advance()
-            reward += trajectory_reward_scalar(v, a_applied, rp)
-            accels.append(a_applied)
+            tally.stepped(trajectory_reward_scalar(v, a_applied, rp), a_applied)
             if world.ego_collided:
-                collision_time = round((k + 1) * dt, 9)
+                tally.collision_time = round((k + 1) * dt, 9)
                 break
-        collided = not math.isnan(collision_time)
-        if collided:  # standing still to the end of the episode
-            reward += (scenario.n_steps - k - 1) * trajectory_reward_scalar(0.0, 0.0, rp)
+        if not math.isnan(tally.collision_time):  # standing still to the end of the episode
+            tally.reward += (scenario.n_steps - k - 1) * trajectory_reward_scalar(0.0, 0.0, rp)
         _, gap, v_lead = scene.leader()  # the final state counts for the gap measures
-        gaps.append(gap)
-        speeds.append(scene.ego_v)
-        lead_speeds.append(v_lead)
-    collision_cost = -cfg.planner.collision_penalty if collided else 0.0
-    measures = episode_measures(np.array(gaps), np.array(speeds), np.array(lead_speeds),
-                                np.array(accels), dt)
-
-    summary = {
-        "scenario": scenario.name, "method": method.name, "d_gap": scenario.dangerous.d_gap,
-        "seed": seed, "collided": int(collided),
-        "collision_time": collision_time, "reward_traj": reward, "warning_cost": warning_cost,
-        "n_text": counts[WarningLevel.text], "n_voice": counts[WarningLevel.voice],
-        "n_alarm": counts[WarningLevel.alarm], "n_takeover": counts[WarningLevel.takeover],
-        "min_gap": measures["min_gap"], "min_ttc": measures["min_ttc"],
-        "max_decel": measures["max_decel"], "first_warning_time": first_warning,
-        "max_jerk": measures["max_jerk"], "min_thw": measures["min_thw"],
-        "max_drac": measures["max_drac"], "belief_fallbacks": belief.n_fallbacks,
-        "first_warning_ttc": first_warning_ttc,
-        "at_decel_limit": int(measures["max_decel"] >= cfg.vehicle.decel_max - DECEL_LIMIT_TOL),
-        "collision_cost": collision_cost, "objective": reward + warning_cost + collision_cost,
-        "responds": int(driver.responds),
-        "aeb_activations": aeb_activations, "aeb_first_time": aeb_first,
-    }
+        tally.sample(gap, scene.ego_v, v_lead)
+    summary = tally.summary(scenario, method.name, seed, cfg, dt, belief.n_fallbacks,
+                            driver.responds)
     return EpisodeResult(summary, steps, nominal.labels, decisions, wall_ms)

@@ -186,8 +186,10 @@ class BeliefFilter:
                        a_lead: float, a_prev: float | None, eyes: bool | None) -> None:
         ll = self._with_monitor(
             self.joint_log_likelihood(v, gap, v_lead, a_obs, a_lead, a_prev), eyes)
+        joint = self.joint
+        assert joint is not None  # the joint filter's path
         with np.errstate(divide="ignore"):
-            logw = np.log(self.joint) + ll
+            logw = np.log(joint) + ll
         top = float(logw.max())
         if not math.isfinite(top):  # the mode restarts; what was learnt of the driver stays
             self.n_fallbacks += 1
@@ -204,7 +206,8 @@ class BeliefFilter:
         """
         if self.joint is not None:
             je = np.zeros_like(self.joint)
-            np.add.at(je, (slice(None), self.space.advance[self._last_delay]),
+            # numpy's stubs refuse a tuple index for ufunc.at, which numpy takes
+            np.add.at(je, (slice(None), self.space.advance[self._last_delay]),  # type: ignore[arg-type]
                       self.joint[:, self._last_delay])
             self.joint_just_expired = je
             self.just_expired = je.sum(axis=0)

@@ -122,7 +122,7 @@ class Experiment:
         return cfg, sc
 
     def episodes(self) -> list[EpisodeSpec]:
-        specs = []
+        specs: list[EpisodeSpec] = []
         for sc_path in self.scenarios:
             sc_name = scenario_name(sc_path)
             for gap in self.gaps:
@@ -165,7 +165,7 @@ class Experiment:
                 "method_set": {rel_method(m): dict(o) for m, o in self.method_set}}
 
 
-def episode_seed(exp_seed: int, scenario: str, d_gap: float, grid: tuple, replicate: int
+def episode_seed(exp_seed: int, scenario: str, d_gap: float | None, grid: tuple, replicate: int
                  ) -> int:
     """A 31-bit seed from the experiment seed and the episode's grid point (stable hash)."""
     text = f"{exp_seed}|{scenario}|{d_gap!r}|{grid!r}|{replicate}"

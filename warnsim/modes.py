@@ -57,7 +57,7 @@ class Mode:
     @property
     def behaviour(self) -> Kind:
         """The behaviour that produces this step's action (a DELAY acts as ``before``)."""
-        return self.before if self.kind is Kind.DELAY else self.kind  # type: ignore[return-value]
+        return self.before if self.kind is Kind.DELAY else self.kind  # type: ignore[return-value]  # a DELAY has a before
 
     @property
     def label(self) -> str:
@@ -65,7 +65,7 @@ class Mode:
         if self.kind is Kind.BRAKE:
             return f"BRAKE[{self.clock}]"
         if self.kind is Kind.DELAY:
-            return f"DELAY({self.before.name}->{self.after.name})[{self.clock}]"  # type: ignore[union-attr]
+            return f"DELAY({self.before.name}->{self.after.name})[{self.clock}]"  # type: ignore[union-attr]  # a DELAY has both
         return self.kind.name
 
     def __str__(self) -> str:
@@ -81,7 +81,7 @@ class Mode:
         if self.kind is Kind.DELAY:
             if self.clock > 1:
                 return Mode(Kind.DELAY, self.clock - 1, self.before, self.after)
-            return _enter(self.after, T_R_steps)  # type: ignore[arg-type]
+            return _enter(self.after, T_R_steps)  # type: ignore[arg-type]  # a DELAY has an after
         return self
 
 

@@ -42,22 +42,36 @@ LANE_CHANGES = ("cut_in", "cut_out")
 
 
 class ManoeuvreLike(Protocol):
-    """What the runner reads of a :class:`warnsim.scenario.Manoeuvre`."""
+    """What the runner reads of a :class:`warnsim.scenario.Manoeuvre` (read-only, as the
+    frozen schema gives it)."""
 
-    type: str
-    start: float | None
-    target_speed: float | None
-    decel: float | None
-    duration: float | None
-    accel: float | None
-    to_lane: int | None
-    trigger: TriggerLike | None
+    @property
+    def type(self) -> str: ...
+    @property
+    def start(self) -> float | None: ...
+    @property
+    def target_speed(self) -> float | None: ...
+    @property
+    def decel(self) -> float | None: ...
+    @property
+    def duration(self) -> float | None: ...
+    @property
+    def accel(self) -> float | None: ...
+    @property
+    def to_lane(self) -> int | None: ...
+    @property
+    def trigger(self) -> TriggerLike | None: ...
 
 
 class TriggerLike(Protocol):
-    kind: str  # gap_below, ttc_below, ego_position_above
-    value: float
-    to: str | None
+    """What the runner reads of a :class:`warnsim.scenario.Trigger`."""
+
+    @property
+    def kind(self) -> str: ...  # gap_below, ttc_below, ego_position_above
+    @property
+    def value(self) -> float: ...
+    @property
+    def to(self) -> str | None: ...
 
 
 @dataclass(frozen=True)
@@ -161,11 +175,14 @@ class ScriptRunner:
     def _ended(self, m: ManoeuvreLike, t: float) -> bool:
         s = self.state
         if m.type == "brake":
+            # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
             return s.speed <= m.target_speed  # type: ignore[operator]
         if m.type == "accelerate":
+            # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
             return s.speed >= m.target_speed  # type: ignore[operator]
         if m.type == "stop":
             return False
+        # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
         return t >= s.began + float(m.duration) - TIME_EPS  # type: ignore[arg-type]
 
     def _may_begin(self, m: ManoeuvreLike, t: float, view: TriggerView | None) -> bool:
@@ -197,11 +214,16 @@ class ScriptRunner:
         if m is not None and s.running:
             v = s.speed
             if m.type == "brake":
+                # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
                 if v > m.target_speed:  # type: ignore[operator]
+                    # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
                     v = max(float(m.target_speed), v - float(m.decel) * self.dt)  # type: ignore[arg-type]
             elif m.type == "stop":
+                # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
                 v = max(0.0, v - float(m.decel) * self.dt)  # type: ignore[arg-type]
+            # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
             elif m.type == "accelerate" and v < m.target_speed:  # type: ignore[operator]
+                # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
                 v = min(float(m.target_speed), v + float(m.accel) * self.dt)  # type: ignore[arg-type]
             self.state = ScriptState(s.index, s.running, s.began, v)  # every step: no replace()
         return Command(self.state.speed, lane_change)

@@ -177,7 +177,7 @@ class _Stream:
         rows[:, 1] = rad * np.cos(2.0 * math.pi * u[:, 2])
         rows[:, 2] = rad * np.sin(2.0 * math.pi * u[:, 2])
         rows[:, 3] = np.sqrt(-2.0 * np.log1p(-u[:, 3])) * np.cos(2.0 * math.pi * u[:, 4])
-        return [tuple(row) for row in rows.tolist()]
+        return [(r[0], r[1], r[2], r[3]) for r in rows.tolist()]
 
 
 @dataclass
@@ -344,17 +344,19 @@ class Perception:
         for vid, ds in det.items():
             for d_ in ds:
                 pending.setdefault(k - d_.lag, {}).setdefault(vid, []).append(d_)
-        m = k - self._lag
-        batch = pending.pop(m, {}) if m >= 0 else {}
+        at = k - self._lag
+        batch = pending.pop(at, {}) if at >= 0 else {}
         tracks, filters = self._tracks, self._filters
         for tr in tracks.values():
             filters.predict(tr)
         for vid, ds in batch.items():
-            tr = tracks.get(vid)
+            known = tracks.get(vid)
             first = ds[0]
-            if tr is None:
+            if known is None:
                 tr = tracks[vid] = filters.start(*self._dims[vid], *first[1:])
                 ds = ds[1:]
+            else:
+                tr = known
             for d_ in ds:
                 filters.correct(tr, *d_[1:])
             tr.misses = 0
@@ -383,8 +385,10 @@ class Perception:
             cols = np.zeros((7, 0))
         lane_ys = scene.lane_ys
         if lane_ys:
-            lanes = np.array([min(range(len(lane_ys)), key=lambda j, y=y: abs(y - lane_ys[j]))
-                              for y in cols[3].tolist()], dtype=int)
+            def nearest(y: float) -> int:
+                return min(range(len(lane_ys)), key=lambda j: abs(y - lane_ys[j]))
+
+            lanes = np.array([nearest(y) for y in cols[3].tolist()], dtype=int)
         else:
             lanes = np.full(n, scene.ego_lane, dtype=int)
         return Scene(t=scene.t, ego_s=ego_s, ego_v=ego_v, ego_a=scene.ego_a, ego_y=ego_y,

@@ -39,10 +39,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from warnsim._jit import njit
+
+if TYPE_CHECKING:
+    from warnsim.config import TrackerParams
 
 A0_SIGMA = 3.0
 """m/s^2: SD of a new track's acceleration (it starts at 0: a target seen for the first time
@@ -177,17 +181,17 @@ class Filters:
     object with ``jerk_sigma``, ``manoeuvre_jerk_sigma``, ``manoeuvre_switch`` and
     ``lateral_sigma``)."""
 
-    def __init__(self, dt: float, tracker: object) -> None:
+    def __init__(self, dt: float, tracker: TrackerParams) -> None:
         self.dt = dt
         self.F = np.array([[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
         g = np.array([dt ** 3 / 6.0, 0.5 * dt * dt, dt])
-        sig = (float(tracker.jerk_sigma), float(tracker.manoeuvre_jerk_sigma))  # type: ignore[attr-defined]
+        sig = (float(tracker.jerk_sigma), float(tracker.manoeuvre_jerk_sigma))
         self.Q = np.array([q * q * np.outer(g, g) for q in sig])
-        p = float(tracker.manoeuvre_switch)  # type: ignore[attr-defined]
+        p = float(tracker.manoeuvre_switch)
         self.Pi = np.array([[1.0 - p, p], [p, 1.0 - p]])
         self.Fl = np.array([[1.0, dt], [0.0, 1.0]])
         gl = np.array([0.5 * dt * dt, dt])
-        lat = float(tracker.lateral_sigma)  # type: ignore[attr-defined]
+        lat = float(tracker.lateral_sigma)
         self.Ql = lat * lat * np.outer(gl, gl)
 
     def start(self, length: float, width: float, s: float, v: float, y: float, var_s: float,

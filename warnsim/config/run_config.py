@@ -6,10 +6,10 @@ from __future__ import annotations
 import dataclasses
 import functools
 import typing
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from warnsim.config.loader import (
     ConfigError,
@@ -208,7 +208,7 @@ def _default_of(cls: Any, name: str) -> Any:
     f = {f.name: f for f in dataclasses.fields(cls)}[name]
     if f.default is not dataclasses.MISSING:
         return f.default
-    return f.default_factory()  # type: ignore[misc]
+    return cast("Callable[[], Any]", f.default_factory)()  # a field has one or the other
 
 
 def load_config(path: str | Path | None = None,

@@ -365,7 +365,7 @@ def source_files(spec: str, base: Path | None = None) -> list[Path]:
     if spec in METHODS:
         return []
     files: list[Path] = []
-    for klass in inspect.getmro(resolve(spec, base)):  # type: ignore[arg-type]
+    for klass in inspect.getmro(resolve(spec, base)):  # type: ignore[arg-type]  # a plug-in is a class
         if klass in WarningMethod.__mro__ or klass.__module__.partition(".")[0] == "warnsim":
             continue
         files += _class_files(klass)[:1]

@@ -41,7 +41,7 @@ from warnsim.report.summary import SUMMARY_COLUMNS, summarize, summary_markdown
 
 def report(out: str | os.PathLike, with_figures: bool = True) -> dict[str, Any]:
     """Write ``summary.csv``, ``summary.md`` and figures for the sweep in ``out``."""
-    from warnsim.outputs import fmt
+    from warnsim.rows import fmt
 
     out = Path(out)
     if out.is_dir():  # a sweep still writing it: its episodes.csv is not yet the sweep's

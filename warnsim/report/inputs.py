@@ -96,7 +96,7 @@ def read_episodes(path: Path) -> pd.DataFrame:
     is not a number where one belongs is refused: a last row cut mid-line would otherwise
     read as an episode with missing values (a cell of its own)."""
     from warnsim.config import ConfigError
-    from warnsim.episode import EPISODE_COLUMNS
+    from warnsim.rows import EPISODE_COLUMNS
 
     src = str(path)
     try:

@@ -86,14 +86,13 @@ def avoidable(exp: Any, path: str, grid: tuple[tuple[str, Any], ...], seed: int,
         cfg_over, sc_over = split_overrides(over)
         sc, cfg = load_scenario(path, sc_over), load_config(exp.config, cfg_over)
         steps = run_episode(sc, cfg, make_method("none"), seed=seed).steps
-        onset = next((s["t"] for s in steps if s["warning"] != "" and
-                      math.isfinite(s["ttc"])), None)
+        onset = next((s.t for s in steps if s.warning != "" and math.isfinite(s.ttc)), None)
         if onset is None:
             cache[key] = True  # never closing on anything: nothing to avoid
         else:
             r = run_episode(sc, cfg, Schedule([(onset, WarningLevel.takeover)]), seed=seed,
                             record_steps=False)
-            cache[key] = not r.summary["collided"]
+            cache[key] = not r.summary.collided
     return cache[key]
 
 
@@ -131,15 +130,15 @@ def protocol_report(out: Path, episodes: pd.DataFrame, grid_keys: list[str]
     keys = ["family", "case", "kind", *grid_keys, "method"]
     for key, g in per_episode.groupby(keys, sort=False, dropna=False):
         counted = g[g.excused == 0]
-        reasons: dict[str, int] = {}
+        counts: dict[str, int] = {}
         for text in g.reasons[g.passed == 0]:
             for reason in filter(None, text.split("; ")):
-                reasons[reason] = reasons.get(reason, 0) + 1
+                counts[reason] = counts.get(reason, 0) + 1
         table.append({**dict(zip(keys, key, strict=True)), "episodes": len(g),
                       "passed": int(g.passed.sum()), "failed": int((g.passed == 0).sum()),
                       "excused": int(g.excused.sum()),
                       "pass_rate": counted.passed.mean() if len(counted) else math.nan,
-                      "failures": "; ".join(f"{k}: {v}" for k, v in reasons.items())})
+                      "failures": "; ".join(f"{k}: {v}" for k, v in counts.items())})
     summary = pd.DataFrame(table)[[*keys[:3], *grid_keys, *PROTOCOL_COLUMNS[3:]]]
     summary.to_csv(out / "protocols.csv", index=False, lineterminator="\n",
                    float_format="%.4f")
@@ -152,7 +151,7 @@ def _same(point: tuple[tuple[str, Any], ...], grid: tuple[tuple[str, Any], ...])
     back as ``grid``: compared as the sweep wrote the cell (``outputs.fmt``: a boolean is
     ``0`` / ``1``, so ``False`` must match a read-back ``0``; a ``null`` is an empty cell,
     read back as NaN)."""
-    from warnsim.outputs import fmt
+    from warnsim.rows import fmt
 
     return all(str(a[1]) == str(b[1]) or fmt(a[1]) == fmt(b[1])
                or (a[1] is None and pd.isna(b[1]))

@@ -205,15 +205,15 @@ def paper_comparison(summary: pd.DataFrame) -> str:
     t2 = md_table(["scenario", "d_gap", *grid_keys, "method", "paper (Table II)", "warnsim"],
                    rows)
     rows = []
-    for gap, paper in PAPER_TABLE_III.items():
+    for gap, paper_iii in PAPER_TABLE_III.items():
         for point in points:
             for paper_name, our_name in show:
                 r = ours.get(("cut_in", gap, our_name, point))
                 if r is None:
                     continue
-                p = paper.get(paper_name) if paper_name else None
+                counts = paper_iii.get(paper_name) if paper_name else None
                 rows.append([f"{gap:g}", *(label(r[k]) for k in grid_keys), our_name,
-                             " / ".join(f"{x:.2f}" for x in p) if p else "-",
+                             " / ".join(f"{x:.2f}" for x in counts) if counts else "-",
                              f"{r.n_text:.2f} / {r.n_voice:.2f} / {r.n_alarm:.2f} / "
                              f"{r.n_takeover:.2f}"])
     t3 = md_table(["d_gap", *grid_keys, "method", "paper (Table III) text/voice/alarm/takeover",

@@ -72,26 +72,27 @@ def _check_depart(p: Placement, sc: Scenario, road: Road, fail: Any) -> None:
     """A vehicle departing on an edge of its own route: the edge, lane and position exist,
     the route starts there and connects, and the vehicle stays on it at its initial speed."""
     d = p.depart
+    assert d is not None  # called for a placement with a depart spec only
     key = f"{p.key}.depart"
-    info = road.edge_of(d.edge)  # type: ignore[union-attr]
+    info = road.edge_of(d.edge)
     if info is None:
-        raise fail(None, f"{key}.edge", f"edge {d.edge!r} does not exist in "  # type: ignore
+        raise fail(None, f"{key}.edge", f"edge {d.edge!r} does not exist in "
                    f"{road.net_file}")
     lanes, length = info
-    if d.lane >= lanes:  # type: ignore[union-attr]
-        raise fail(None, f"{key}.lane", f"lane {d.lane} does not exist: edge {d.edge!r} "  # type: ignore
+    if d.lane >= lanes:
+        raise fail(None, f"{key}.lane", f"lane {d.lane} does not exist: edge {d.edge!r} "
                    f"has {lanes} lane(s), 0 to {lanes - 1}")
-    if d.pos > length or d.pos < p.vtype.length:  # type: ignore[union-attr]
-        raise fail(None, f"{key}.pos", f"must put the vehicle on edge {d.edge!r} "  # type: ignore
+    if d.pos > length or d.pos < p.vtype.length:
+        raise fail(None, f"{key}.pos", f"must put the vehicle on edge {d.edge!r} "
                    f"({p.vtype.length:g} to {length:g} m for its length), got {d.pos:g}")
-    edges = d.edges  # type: ignore[union-attr]
-    if not edges or edges[0] != d.edge:  # type: ignore[union-attr]
-        raise fail(None, f"{key}.route", f"must start with its departure edge {d.edge!r}, "  # type: ignore
+    edges = d.edges
+    if not edges or edges[0] != d.edge:
+        raise fail(None, f"{key}.route", f"must start with its departure edge {d.edge!r}, "
                    f"got {d.route!r}")
     total = road.path_length(edges, "its route")
     if isinstance(total, str):
         raise fail(None, f"{key}.route", total)
-    if d.pos + p.speed * sc.duration > total:  # type: ignore[union-attr]
+    if d.pos + p.speed * sc.duration > total:
         raise fail(None, f"{key}.route", f"vehicle {p.vid!r} would run beyond the end of its "
                    f"route ({total:g} m) within the episode at its initial speed")
 
@@ -158,6 +159,7 @@ def check_geometry(sc: Scenario, road: Road, source: str, gap_source: str | None
             raise fail(None, f"traffic.route_files.{i}", f"route file {rf} not found")
     for key, _, script in sc.scripts():
         for i, m in enumerate(script.manoeuvres):
+            # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
             if m.type == "cut_out" and m.to_lane >= road.lanes:  # type: ignore[operator]
                 raise fail(None, f"{key}.manoeuvres.{i}.to_lane", f"lane {m.to_lane} does not "
                            f"exist: {where} has {road.lanes} lane(s), 0 to {road.lanes - 1}")

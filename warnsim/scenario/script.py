@@ -185,10 +185,12 @@ def check_script_speeds(key: str, speed: float, script: Script) -> None:
         here = f"{key}.manoeuvres.{i}"
         target = m.target_speed
         exc = None
+        # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
         if m.type == "brake" and target > speed:  # type: ignore[operator]
             exc = ConfigError("scenario", f"{here}.target_speed", f"a brake to {target:g} m/s "
                               f"would raise the speed it begins at ({speed:g} m/s, {at}): "
                               "a brake's target must be at most that (use accelerate)")
+        # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
         if m.type == "accelerate" and target < speed:  # type: ignore[operator]
             exc = ConfigError("scenario", f"{here}.target_speed", f"an accelerate to "
                               f"{target:g} m/s would lower the speed it begins at ({speed:g} "
@@ -197,6 +199,7 @@ def check_script_speeds(key: str, speed: float, script: Script) -> None:
             exc.begins_at = at  # type: ignore[attr-defined]  # the other key to blame
             raise exc
         if m.type in ("brake", "accelerate"):  # (nothing follows a stop)
+            # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
             speed, at = float(target), f"{here}.target_speed"  # type: ignore[arg-type]
 
 

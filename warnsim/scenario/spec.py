@@ -351,7 +351,8 @@ class Scenario:
         if len(durations) > 1:
             raise ConfigError("scenario", "dangerous.manoeuvres", "every cut_in and cut_out of "
                               "a scenario takes the same duration (SUMO's lanechange.duration "
-                              f"is one for all vehicles), got {sorted(durations)}")
+                              f"is one for all vehicles), got "
+                              f"{sorted(durations, key=lambda d: d or 0.0)}")
 
     def check_speeds(self) -> None:
         """Each script's brakes and accelerates against the speed they begin at (see

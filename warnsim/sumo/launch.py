@@ -84,6 +84,11 @@ def traci_errors() -> tuple[type[BaseException], ...]:
             traci.connection.FatalTraCIError)
 
 
+def command_errors() -> tuple[type[BaseException], ...]:
+    """:func:`traci_errors` and a broken connection: what a refused or lost command raises."""
+    return (*traci_errors(), ConnectionError)
+
+
 def lost_errors() -> tuple[type[BaseException], ...]:
     """What a TraCI call raises when the SUMO process is gone: TraCI's fatal error (the
     connection closed by SUMO), or the socket's own (a broken pipe, a reset connection)."""

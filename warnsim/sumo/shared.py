@@ -17,7 +17,13 @@ import libsumo
 
 from warnsim.scenario.geometry import Placement
 from warnsim.scenario.spec import Scenario
-from warnsim.sumo.launch import SumoError, how_it_ended, launch_traci, lost_errors, traci_errors
+from warnsim.sumo.launch import (
+    SumoError,
+    command_errors,
+    how_it_ended,
+    launch_traci,
+    lost_errors,
+)
 from warnsim.sumo.network import Road, read_road
 
 if TYPE_CHECKING:  # the world attaches itself
@@ -104,7 +110,7 @@ class SharedSimulation:
                 api.vehicle.add(p.vid, world._route_of(p), f"__{p.vid}", depart="now",
                                 departLane=str(p.lane), departPos=repr(p.front),
                                 departSpeed=repr(p.speed))
-            except (*traci_errors(), ConnectionError) as exc:
+            except command_errors() as exc:
                 if shared.proc is not None and isinstance(exc, lost_errors()):
                     how, err = how_it_ended(shared.proc)
                     release_shared()
@@ -124,7 +130,7 @@ class SharedSimulation:
         try:
             for vid in shared.api.vehicle.getIDList():
                 shared.api.vehicle.remove(vid)
-        except (*traci_errors(), ConnectionError):  # lost: started again by the next one
+        except command_errors():  # lost: started again by the next one
             release_shared()
             return
         shared.in_use = False

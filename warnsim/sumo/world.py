@@ -52,7 +52,7 @@ import subprocess
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 from xml.sax.saxutils import quoteattr
 
 import libsumo
@@ -315,7 +315,8 @@ class SumoWorld:
         how, err = how_it_ended(proc)
         if starting and proc.returncode is not None and proc.returncode > 0 and err:
             return SumoError(f"SUMO refused {self.sc.sumocfg_path}: {err}")
-        return SumoError(f"{self.sc.name}: the {Path(str(proc.args[0])).name} process ended "
+        exe = Path(str(cast("list[str]", proc.args)[0])).name
+        return SumoError(f"{self.sc.name}: the {exe} process ended "
                          f"at t = {self.t:.2f} s ({how})" + (f": {err}" if err else ""))
 
     def show_warning(self, warning: str) -> None:

@@ -4,6 +4,7 @@ how the episodes are cut into chunks for the workers."""
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from collections.abc import Callable
@@ -91,11 +92,10 @@ def check_experiment(exp: Experiment, timeout: float | None = None) -> None:
                             raise
                         raise ConfigError(where, exc.path, exc.reason) from None
                     m = _bounded(timeout, exp, method, "building it (import and constructor)",
-                                 lambda method=method: make_method(method,
-                                                                   Path(exp.path).parent))
+                                 functools.partial(make_method, method, Path(exp.path).parent))
                     try:
                         _bounded(timeout, exp, method, "its check()",
-                                 lambda m=m, cfg=cfg, sc=sc: check_method(m, cfg, sc))
+                                 functools.partial(check_method, m, cfg, sc))
                     except ConfigError as exc:
                         if exc.source == exp.path:  # the timeout's own, named already
                             raise

@@ -21,7 +21,7 @@ FAILURE_COLUMNS = ("scenario", "d_gap", "method", "replicate", "seed", "error")
 
 
 def episode_columns(exp: Experiment) -> list[str]:
-    from warnsim.episode import EPISODE_COLUMNS
+    from warnsim.rows import EPISODE_COLUMNS
 
     return [*EPISODE_COLUMNS, *exp.grid_keys, "replicate"]
 

@@ -24,9 +24,8 @@ from warnsim.deadline import (
     timeout_message,
 )
 from warnsim.experiment import EpisodeSpec, Experiment
-from warnsim.outputs import fmt
+from warnsim.rows import fmt
 from warnsim.sweep.lock import LOCK_FDS
-from warnsim.sweep.store import episode_columns
 
 _LOADED: dict[str, tuple[Any, Any]] = {}
 
@@ -79,8 +78,9 @@ class EpisodeOutputs:
 
 
 def run_one(exp: Experiment, spec: EpisodeSpec, outputs: EpisodeOutputs | None = None
-            ) -> dict[str, Any]:
-    """One episode of the sweep, as its ``episodes.csv`` row (formatted cells)."""
+            ) -> list[str]:
+    """One episode of the sweep, as its ``episodes.csv`` row (formatted cells, in
+    :func:`~warnsim.sweep.store.episode_columns` order)."""
     from warnsim.episode import run_episode
     from warnsim.methods import make_method
     from warnsim.outputs import write_steps
@@ -97,27 +97,26 @@ def run_one(exp: Experiment, spec: EpisodeSpec, outputs: EpisodeOutputs | None =
                              sumo_outputs=outputs.sumo_files(spec), backend=outputs.backend)
     if steps_dir is not None:
         write_steps(Path(steps_dir) / f"{spec.file_stem}.csv", result)
-    row = dict(result.summary)
-    row.update(dict(spec.grid))
-    row["replicate"] = spec.replicate
-    return row
+    grid = dict(spec.grid)
+    return [*result.summary.cells(), *(fmt(grid[k]) for k in exp.grid_keys),
+            fmt(spec.replicate)]
 
 
 def run_chunk(exp: Experiment, specs: Sequence[EpisodeSpec], outputs: EpisodeOutputs | None
               ) -> tuple[list[tuple[str, list[str]]], list[tuple[str, list[str]]]]:
     """Run episodes; returns ``(done, failed)`` as (episode key, formatted cells) lists."""
-    columns = episode_columns(exp)
     done, failed = [], []
     for spec in specs:
         try:
             row = run_one(exp, spec, outputs)
         except EpisodeTimeout as exc:
-            failed.append(failure(spec, timeout_message(outputs and outputs.timeout, exc)))
+            limit = outputs.timeout if outputs is not None else None
+            failed.append(failure(spec, timeout_message(limit, exc)))
             continue
         except Exception as exc:
             failed.append(failure(spec, f"{type(exc).__name__}: {exc}"))
             continue
-        done.append((spec.key, [fmt(row.get(c, "")) for c in columns]))
+        done.append((spec.key, row))
     return done, failed
 
 
