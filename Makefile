@@ -3,7 +3,7 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup run test test-fast lint protocols paper-causal robustness networks perception \
+.PHONY: setup run test test-fast lint docs protocols paper-causal robustness networks perception \
 	perception-degraded driver-monitoring aeb-layer aeb-layer-paper robustness-tight
 
 setup: $(VENV)/.installed
@@ -45,3 +45,8 @@ test: setup lint
 # whole suite, and what CI runs.
 test-fast: setup lint
 	$(BIN)/pytest -m "not slow"
+
+# The documentation site (mkdocs.yml, docs/; docs/hooks.py generates the configuration
+# reference and adds the results/<run>/README.md pages) built into site/, warnings as errors.
+docs: setup
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
