@@ -93,7 +93,7 @@ def _section_docs() -> dict[str, str]:
 def config_reference() -> str:
     """The configuration reference page, from :func:`warnsim.config.field_docs`."""
     sections: dict[str, list[tuple[str, Any, str]]] = {}
-    for path, default, doc in field_docs(Config):
+    for path, default, doc in field_docs():
         sections.setdefault(path.split(".", 1)[0], []).append((path, default, doc))
     intro = _section_docs()
     lines = [
