@@ -3,7 +3,7 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup run test test-fast lint docs protocols paper-causal robustness networks perception \
+.PHONY: setup run test test-fast lint typecheck docs protocols paper-causal robustness networks perception \
 	perception-degraded driver-monitoring aeb-layer aeb-layer-paper robustness-tight
 
 setup: $(VENV)/.installed
@@ -38,7 +38,11 @@ protocols paper-causal robustness networks perception perception-degraded driver
 lint: setup
 	$(BIN)/ruff check .
 
-test: setup lint
+# The types of the package, checked by mypy (its settings in pyproject.toml); part of `make test`.
+typecheck: setup
+	$(BIN)/mypy
+
+test: setup lint typecheck
 	$(BIN)/pytest
 
 # A quick subset (about 40 s here): every test module not marked slow. `make test` is the

@@ -64,6 +64,7 @@ nav:
   - Benchmarks: benchmarks.md
   - Defaults and their sources: defaults.md
   - Configuration reference: configuration.md
+  - Twins: twins.md
   - Results:
       - results.md
       - The paper's experiment: results/paper/README.md

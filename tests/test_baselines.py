@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from warnsim import metrics
-from warnsim.baselines import LevelPolicy, rule_d_min, rule_level, ttc_level
 from warnsim.config import RuleAlphas, TtcLevels, load_config
 from warnsim.episode import run_episode
 from warnsim.methods import make_method
+from warnsim.methods.baselines import LevelPolicy, rule_d_min, rule_level, ttc_level
 from warnsim.scenario import load_scenario
 from warnsim.warning import WarningLevel as W
 

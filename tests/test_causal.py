@@ -45,7 +45,7 @@ def scenes(sc: Scenario, seconds: float = 6.0) -> list[Scene]:
         scene = world.reset()
         for _ in range(round(seconds / DT)):
             out.append(scene)
-            scene = world.advance(sc.ego.speed)
+            scene = world.advance(sc.ego.speed, world.scripts.step(world.t, scene))
     return out
 
 

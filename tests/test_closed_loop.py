@@ -107,7 +107,7 @@ def test_sumo_follows_the_driver_model_integration_exactly(scenarios, name) -> N
             _, gap, v_lead = scene.leader()
             a = driver.act(scene.ego_v, gap, v_lead)
             x_next, v_next, _ = dynamics.step(scene.ego_s, scene.ego_v, a, sc.step_length)
-            scene = world.advance(float(v_next))
+            scene = world.advance(float(v_next), world.scripts.step(world.t, scene))
             driver.advance()
             assert scene.ego_v == pytest.approx(float(v_next), abs=1e-6)
             assert scene.ego_s == pytest.approx(float(x_next), abs=1e-6)
@@ -126,7 +126,7 @@ def test_cut_in_vehicle_leads_from_the_moment_it_overlaps_the_lane(scenarios) ->
             assert (li == i) == overlaps
             if overlaps and seen is None:
                 seen = scene
-            scene = world.advance(11.0)
+            scene = world.advance(11.0, world.scripts.step(world.t, scene))
         assert seen is not None
         # in the path before SUMO switches the lane index half-way through the change
         assert seen.lane[seen.ids.index("dangerous")] != sc.ego.lane

@@ -168,11 +168,11 @@ def test_the_defaults_are_what_a_car_could_have(tmp_path: Path) -> None:
     """Issue 22: the causal predictor and the production sensors, in `warnsim config`, in
     ``Config()`` and in the documented defaults; the paper's assumptions are one --set away."""
     from warnsim.cli import main
-    from warnsim.config import Predictor, SensorPreset, SensorsParams
+    from warnsim.config import PredictorKind, SensorPreset, SensorsParams
 
     c = load_config()
     assert c == Config()
-    assert c.planner.predictor is Predictor.causal
+    assert c.planner.predictor is PredictorKind.causal
     assert c.sensors.preset is SensorPreset.production
     assert c.sensors == load_config(None, {"sensors.preset": "production"}).sensors
     assert c.sensors != SensorsParams()  # not the ideal values under a production label
@@ -180,7 +180,7 @@ def test_the_defaults_are_what_a_car_could_have(tmp_path: Path) -> None:
     assert docs["planner.predictor"] == "causal" and docs["sensors.preset"] == "production"
     assert docs["sensors.radar.range_max"] == c.sensors.radar.range_max == 160.0
     paper = load_config(None, {"planner.predictor": "oracle", "sensors.preset": "ideal"})
-    assert paper.planner.predictor is Predictor.oracle and paper.sensors == SensorsParams()
+    assert paper.planner.predictor is PredictorKind.oracle and paper.sensors == SensorsParams()
     out = tmp_path / "config.txt"
     import contextlib
 

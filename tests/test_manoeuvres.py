@@ -51,7 +51,7 @@ def drive(sc: Scenario, ego_speed: float | None = None, seconds: float = 6.0
         scene = world.reset()
         for _ in range(round(seconds / DT)):
             scenes.append(scene)
-            scene = world.advance(v_ego)
+            scene = world.advance(v_ego, world.scripts.step(world.t, scene))
         scenes.append(scene)
     out = {}
     for vid in scenes[0].ids:

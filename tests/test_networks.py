@@ -103,9 +103,9 @@ def test_a_route_of_two_edges_reproduces_the_one_edge_road(tmp_path: Path, name:
     for method in ("none", "ttc", "rule", "pomdp", "pomdp_delay"):
         _compare(_straight(name), split, method, 13.5, seed=3, tol=1e-9)
     with SumoWorld(split.with_gap(13.5), 3) as world:  # vehicles do cross the junction
-        first = world.reset()
+        first = last = world.reset()
         for _ in range(split.n_steps):
-            last = world.advance(first.ego_v)
+            last = world.advance(first.ego_v, world.scripts.step(world.t, last))
     crossed = (first.s < split_x) & (last.s > split_x)
     assert crossed.sum() >= 2 and last.ego_s > split_x
 
@@ -121,7 +121,7 @@ def test_a_lane_added_on_the_right_keeps_the_lanes_lined_up(tmp_path: Path) -> N
     with SumoWorld(added.with_gap(13.5), 3) as world:
         scene = world.reset()
         for _ in range(added.n_steps):
-            scene = world.advance(scene.ego_v)
+            scene = world.advance(scene.ego_v, world.scripts.step(world.t, scene))
         assert scene.ego_lane == 1 and scene.ego_lane_y == pytest.approx(1.6)
         assert scene.lane_ys == pytest.approx((-1.6, 1.6, 4.8))
 
@@ -156,7 +156,7 @@ def test_sumo_traffic_comes_and_goes_and_is_seeded() -> None:
             seen: dict[str, set[int]] = {}
             counts = []
             for _ in range(sc.n_steps):
-                scene = world.advance(scene.ego_v)
+                scene = world.advance(scene.ego_v, world.scripts.step(world.t, scene))
                 counts.append(len(scene.ids))
                 for vid, lane in zip(scene.ids, scene.lane, strict=True):
                     seen.setdefault(vid, set()).add(int(lane))
@@ -182,7 +182,7 @@ def _speed_factors(sc) -> tuple[dict[str, float], dict[str, float]]:
         for vid in ("ego", *world._placed):
             own[vid] = world.api.vehicle.getSpeedFactor(vid)
         for _ in range(sc.n_steps):
-            scene = world.advance(scene.ego_v)
+            scene = world.advance(scene.ego_v, world.scripts.step(world.t, scene))
             for vid in scene.ids:
                 if vid not in own and vid not in flow:
                     flow[vid] = world.api.vehicle.getSpeedFactor(vid)
@@ -214,7 +214,7 @@ def test_traffic_without_lane_changes_and_in_every_method() -> None:
         scene = world.reset()
         lanes: dict[str, set[int]] = {}
         for _ in range(sc.n_steps):
-            scene = world.advance(scene.ego_v)
+            scene = world.advance(scene.ego_v, world.scripts.step(world.t, scene))
             for vid, lane in zip(scene.ids, scene.lane, strict=True):
                 lanes.setdefault(vid, set()).add(int(lane))
     assert all(len(v) == 1 for v in lanes.values())
@@ -261,7 +261,7 @@ def test_the_merging_car_is_in_the_path_along_ramp_junction_and_main_road() -> N
             edges.append(world.api.vehicle.getRoadID("merging"))
             li, _, _ = scene.leader()
             assert scene.ids[li] == "merging"
-            scene = world.advance(scene.ego_v)
+            scene = world.advance(scene.ego_v, world.scripts.step(world.t, scene))
     s, y, v = (np.array(c) for c in zip(*track, strict=True))
     assert {"ramp", "main_out"} <= set(edges) and any(e.startswith(":") for e in edges)
     np.testing.assert_allclose(np.diff(s), 0.5 * (v[1:] + v[:-1]) * sc.step_length, atol=1e-6)
@@ -271,10 +271,10 @@ def test_the_merging_car_is_in_the_path_along_ramp_junction_and_main_road() -> N
 def test_the_merge_collides_unwarned_and_every_method_runs() -> None:
     sc = load_scenario(MERGE)
     none = run_episode(sc, load_config(None, ALONE), make_method("none"), seed=0).summary
-    assert none["collided"] == 1
+    assert none.collided == 1
     for method in METHOD_NAMES:
         r = run_episode(sc, load_config(None, ALONE), make_method(method), seed=1).summary
-        assert r["scenario"] == "merge"
+        assert r.scenario == "merge"
 
 
 @pytest.mark.parametrize(("depart", "key", "words"), [
@@ -325,7 +325,7 @@ def test_the_scenario_may_name_the_egos_route_and_background_departures(tmp_path
         scene = world.reset()
         on = set()
         for _ in range(bg.n_steps):
-            scene = world.advance(scene.ego_v)
+            scene = world.advance(scene.ego_v, world.scripts.step(world.t, scene))
             on.add(world.api.vehicle.getRoadID("ramp_car"))
     assert "ramp" in on and "ramp_car" in scene.ids
     with pytest.raises(ConfigError) as exc:

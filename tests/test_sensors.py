@@ -581,7 +581,7 @@ def test_on_sumo_the_cut_out_reveals_the_stopped_car_once_the_line_of_sight_clea
         s = world.reset()
         while s.t < 4.0:
             truth.append(s)
-            s = world.advance(sc.ego.speed)
+            s = world.advance(sc.ego.speed, world.scripts.step(world.t, s))
 
     def r(s: Scene, vid: str) -> float:
         i = s.ids.index(vid)

@@ -148,12 +148,12 @@ def test_the_dry_run_leaves_the_running_simulation_alone() -> None:
     def episode(interrupt: bool) -> list[tuple[float, ...]]:
         out = []
         with sumo_world.SumoWorld(sc, 3, reuse=False) as w:
-            w.reset()
+            s = w.reset()
             for k in range(20):
                 if interrupt and k == 5:
                     sumo_check._VERDICTS.clear()
                     load_scenario(MOTORWAY)
-                s = w.advance(10.0)
+                s = w.advance(10.0, w.scripts.step(w.t, s))
                 out.append((s.ego_s, s.ego_v, *s.s, *s.v))
         return out
 

@@ -94,9 +94,9 @@ def test_a_failed_episode_discards_the_shared_simulation(tmp_path: Path) -> None
     run_episode(sc, CFG, make_method("none"), seed=0)
     assert sumo_shared.SharedSimulation.current is not None
     with pytest.raises(SumoError, match="left the network"), SumoWorld(sc, 0) as world:
-        world.reset()
-        for _ in range(2000):
-            world.advance(50.0)  # the ego drives off the end of the road
+        scene = world.reset()
+        for _ in range(2000):  # the ego drives off the end of the road
+            scene = world.advance(50.0, world.scripts.step(world.t, scene))
     assert sumo_shared.SharedSimulation.current is None
     after = run_episode(sc, CFG, make_method("none"), seed=0)
     fresh = run_episode(sc, CFG, make_method("none"), seed=0, reuse_sumo=False)
@@ -145,7 +145,7 @@ def test_traci_episodes_share_one_sumo_process_and_match_libsumo(tmp_path: Path)
         r = run_episode(sc, CFG, make_method("pomdp"), seed=6, d_gap=8.5, backend=backend)
         got.append(_bytes(tmp_path, r))
         if backend == "traci":
-            proc = sumo_shared.SharedSimulation.current.proc  # type: ignore[union-attr]
+            proc = sumo_shared.SharedSimulation.current.conn.proc  # type: ignore[union-attr]
             assert proc is not None and proc.poll() is None  # the sumo process lives on
             if len(got) == 1:
                 first = proc
@@ -161,7 +161,8 @@ def test_two_traci_worlds_open_at_once_each_get_a_simulation() -> None:
         sa, sb = a.reset(), b.reset()
         assert a.reusing and not b.reusing
         for _ in range(10):
-            sa, sb = a.advance(sa.ego_v), b.advance(sb.ego_v)
+            sa = a.advance(sa.ego_v, a.scripts.step(a.t, sa))
+            sb = b.advance(sb.ego_v, b.scripts.step(b.t, sb))
         assert sa.ego_s == sb.ego_s and sa.s.tobytes() == sb.s.tobytes()
     assert not sumo_shared.SharedSimulation.busy()
 

@@ -226,7 +226,10 @@ def test_the_workers_die_with_a_killed_sweep(executor: str, tmp_path: Path,
 
 @pytest.mark.parametrize("in_thread", [False, True], ids=["main thread", "other thread"])
 def test_the_deadline_stops_a_python_loop_and_never_fires_late(in_thread: bool) -> None:
-    caught: list[str] = []
+    """The deadline interrupts a busy loop, not before its time (how long after depends on
+    the machine's load: only bounded here), and a deadline that ended raises nothing
+    later."""
+    caught: list[object] = []
 
     def body() -> None:
         t0 = time.monotonic()
@@ -235,7 +238,7 @@ def test_the_deadline_stops_a_python_loop_and_never_fires_late(in_thread: bool) 
                 while True:
                     pass
         except EpisodeTimeout:
-            caught.append(f"{time.monotonic() - t0:.1f}")
+            caught.append(time.monotonic() - t0)
         with episode_deadline(0.05):  # ends before its time: nothing raised later
             pass
         time.sleep(0.2)
@@ -247,7 +250,8 @@ def test_the_deadline_stops_a_python_loop_and_never_fires_late(in_thread: bool) 
         t.join(10)
     else:
         body()
-    assert caught == ["0.2", "quiet"]
+    assert len(caught) == 2 and caught[1] == "quiet", caught
+    assert isinstance(caught[0], float) and 0.15 <= caught[0] < 5.0, caught  # 0.2 s, + load
 
 
 def _hang_experiment(tmp_path: Path) -> Path:

@@ -3,6 +3,7 @@ compare: the machines are shared and noisy, so absolute times move between runs.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import time
 from pathlib import Path
@@ -79,7 +80,7 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     what the process's shared simulation saves); ``sumo_start``: starting and closing SUMO
     alone; ``bare_sumo``: the same episode in SUMO with no Python logic (start, the insertion
     step and 80 steps, close; in a process of its own), the floor ``none_vs_bare_sumo`` and
-    ``pomdp_vs_bare_sumo`` are measured against (issue 17: the figures that count; a full
+    ``pomdp_vs_bare_sumo`` are measured against (the figures that count; a full
     episode, a bare one and every other time a pomdp one are run in turn, so that a slow
     spell of the shared machine moves all three); ``traci_full``: the ``full`` episode with
     ``--backend traci`` (the ``sumo`` binary over a socket), and ``traci_vs_libsumo`` its
@@ -211,6 +212,16 @@ def planner_scene(t_probe: float = 1.0, d_gap: float = 13.5,
     return captured["obs"], captured["belief"], captured["ctx"], captured["scenes"]
 
 
+def _reference(name: str) -> Any:
+    """The plain-Python reference ``tests/NAME.py`` a benchmark compares with (the
+    repository's own file: the benchmarks run from a clone)."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "tests" / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
     """Wall time of one decision of each searcher on the hard_brake scene at t = 1.0 s
     (prediction included), and the plain reference's time for the same MDP tree.
@@ -223,9 +234,8 @@ def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
     with :data:`LEARNED_SETTINGS`: the belief joint with this driver's BRAKE deceleration and
     the risk bound."""
     import dataclasses
-    import importlib.util
 
-    from warnsim.config import Predictor
+    from warnsim.config import PredictorKind
     from warnsim.methods import make_method
 
     obs, belief, ctx, scenes = planner_scene()
@@ -233,7 +243,7 @@ def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
                            "belief_modes_above_floor": int(
                                (belief.belief >= ctx.cfg.planner.belief_floor).sum())}
     causal_cfg = dataclasses.replace(ctx.cfg, planner=dataclasses.replace(
-        ctx.cfg.planner, predictor=Predictor.causal))
+        ctx.cfg.planner, predictor=PredictorKind.causal))
     causal_ctx = dataclasses.replace(ctx, cfg=causal_cfg)
     exact = (obs, belief, scenes)
     p_obs, p_belief, p_ctx, p_scenes = planner_scene(overrides={})
@@ -271,11 +281,7 @@ def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
         out[f"{label}_p50_ms"] = float(np.median(a))
         out[f"{label}_p99_ms"] = float(np.percentile(a, 99))
         out[f"{label}_choice"] = method.decide(o, b).name
-    spec = importlib.util.spec_from_file_location("reference_search",
-                                                  ROOT / "tests" / "reference_search.py")
-    assert spec is not None and spec.loader is not None  # the file is the repository's own
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _reference("reference_search")
     mdp = cast("PlannerMethod", make_method("mdp"))
     mdp.reset(ctx)
     ref = mod.ReferenceSearch(ctx.cfg, ctx.model, mdp.search.transition, ctx.decision_steps)
@@ -289,13 +295,7 @@ def bench_planner(n: int = 1000, warmup: int = 50) -> dict[str, Any]:
     out["reference_p50_ms"] = float(np.median(times) * 1e3)
     out["speedup_vs_reference"] = out["reference_p50_ms"] / out["mdp_p50_ms"]
     # the oracle's prediction alone: compiled, and the plain-Python reference it reproduces
-    import sys
-
-    sys.path.insert(0, str(ROOT / "tests"))
-    try:
-        from reference_oracle import ReferenceOracle
-    finally:
-        sys.path.pop(0)
+    ReferenceOracle = _reference("reference_oracle").ReferenceOracle
     steps, dt = mdp.search.n_steps, mdp.search.dt
     for label, predictor, calls in (("oracle_predict", mdp.predictor, n),
                                     ("reference_oracle", ReferenceOracle(ctx.scenario),

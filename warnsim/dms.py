@@ -12,11 +12,11 @@ made from the simulated driver's true mode at the step of capture, in three draw
 
 The reading captured at step ``k`` is reported at ``k + latency / step_length``.
 
-**Assumptions** (README, "Driver monitoring"): the gaze is drawn afresh every 0.1 s step,
-independently of the step before. Real glances last about a second (Morando et al. 2019), so
-consecutive readings are correlated and this camera is more informative per second than a
-real one of the same accuracy; the estimator, which knows the model exactly, is consistent
-with it.
+**Assumptions** (``docs/perception.md``, "Driver monitoring"): the gaze is drawn afresh every
+0.1 s step, independently of the step before. Real glances last about a second (Morando et
+al. 2019), so consecutive readings are correlated and this camera is more informative per
+second than a real one of the same accuracy; the estimator, which knows the model exactly,
+is consistent with it.
 
 **Random numbers.** One stream of its own, ``SeedSequence([seed, DMS_STREAM])``, apart from
 the driver's and the sensors' streams; three uniforms are drawn every step whatever the mode,

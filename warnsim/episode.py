@@ -295,7 +295,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                     rel_speed=v - v_lead if li >= 0 else math.nan, ttc=ttc,
                     true_mode=driver.label, warning=warning.name if decided else "",
                     belief=belief.belief.copy()))
-            scene = world.advance(v_next)
+            scene = world.advance(v_next, world.scripts.step(world.t, scene))
             a_applied = (scene.ego_v - v) / dt  # as SUMO measured it: what the sensors see
             if driver.aeb_active:  # the system brakes: no evidence about the driver
                 belief.system_control()

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from warnsim._jit import njit
-from warnsim.script import ScriptState, TriggerView, view_of
+from warnsim.script import ScriptState
 
 EGO = "ego"
 DANGEROUS = "dangerous"
@@ -96,8 +96,3 @@ def time_to_collision(gap: float, v_ego: float, v_lead: float) -> float:
     if not math.isfinite(gap) or not closing > 0.0:
         return math.inf
     return max(gap, 0.0) / closing
-
-
-def trigger_view(scene: Scene) -> TriggerView:
-    """What a scripted manoeuvre's trigger sees on ``scene`` (see :class:`TriggerView`)."""
-    return view_of(scene.ids, scene.s, scene.length, scene.v, scene.ego_s, scene.ego_v)

@@ -37,8 +37,12 @@ from typing import Protocol
 
 import numpy as np
 
+from warnsim.manoeuvre_types import LANE_CHANGES
+
 TIME_EPS = 1e-9
-LANE_CHANGES = ("cut_in", "cut_out")
+HANDLED = ("brake", "accelerate", "stop", "hold", "cut_in", "cut_out")
+"""The manoeuvre types :class:`ScriptRunner` implements (every one of
+:data:`warnsim.manoeuvre_types.MANOEUVRE_TYPES`; a test holds the two equal)."""
 
 
 class ManoeuvreLike(Protocol):
@@ -182,8 +186,10 @@ class ScriptRunner:
             return s.speed >= m.target_speed  # type: ignore[operator]
         if m.type == "stop":
             return False
-        # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
-        return t >= s.began + float(m.duration) - TIME_EPS  # type: ignore[arg-type]
+        if m.type in ("hold", "cut_in", "cut_out"):
+            # the type: ignore below: a manoeuvre's type sets its keys (Manoeuvre.KEYS)
+            return t >= s.began + float(m.duration) - TIME_EPS  # type: ignore[arg-type]
+        raise ValueError(f"manoeuvre type {m.type!r} is not one the runner implements")
 
     def _may_begin(self, m: ManoeuvreLike, t: float, view: TriggerView | None) -> bool:
         if m.trigger is not None:
@@ -237,3 +243,4 @@ class ScriptRunner:
 
 
 __all__ = ["Command", "ScriptRunner", "ScriptState", "TriggerView", "trigger_holds", "view_of"]
+

@@ -1,4 +1,4 @@
-# Tight-but-avoidable hazards (issue 23): cases in which a take-over at the hazard's onset --
+# Tight-but-avoidable hazards: cases in which a take-over at the hazard's onset --
 # the first decision (every 0.5 s) at which the ego closes on the vehicle in its path, as the
 # report's avoidability check finds it -- still avoids the collision, but one 1.0-1.5 s later
 # does not. The take-over is warnsim's AEB (up to 9 m/s^2, built up at 12.65 m/s^3: about
@@ -31,7 +31,7 @@
 # its manoeuvre starts at t = 0): at the very same speed the ego's action noise alone makes it
 # close on the lead at a huge but finite TTC, and the onset would be noise's, not the hazard's.
 family: tight
-source: warnsim tight-but-avoidable cases (ours; issue 23), cut-in and cut-out as in un_r157.yaml
+source: warnsim tight-but-avoidable cases (ours), cut-in and cut-out as in un_r157.yaml
 base:
   sumocfg: protocols.sumocfg
   step_length: 0.1

@@ -10,7 +10,7 @@ The package: ``loader`` (the strict loader, public for the other loaders),
 (the model sections), ``sensing`` (sensors and the driver-monitoring camera), ``presets`` and
 ``run_config`` (:class:`Config` and how it is built). Every public name is re-exported here.
 
-Sources (each with its reference in the README, "Defaults and their sources"):
+Sources (each with its reference in the documentation, ``docs/defaults.md``):
 
 - IDM: Treiber's traffic-simulation.de and the MovSim configs (Kesting): T 1.5 s, s0 2 m,
   a 1.0 m/s^2, b 1.5 m/s^2, delta 4.
@@ -79,7 +79,7 @@ from warnsim.config.sections import (
     IdmParams,
     InitialMode,
     PlannerParams,
-    Predictor,
+    PredictorKind,
     RewardParams,
     RuleAlphas,
     TakeoverModel,
@@ -155,7 +155,7 @@ __all__ = [
     "Origins",
     "PlannerParams",
     "Population",
-    "Predictor",
+    "PredictorKind",
     "RewardParams",
     "RuleAlphas",
     "SensorParams",

@@ -17,7 +17,7 @@ MAX_LOOKAHEAD_S = 20.0
 """Largest ``planner.horizon * planner.dt`` (s): 220 m ahead at the paper's 11 m/s."""
 MAX_DRIVER_TIME_S = 10.0
 """Largest value a ``driver.T_D`` or ``driver.T_R`` population may take (s); measured
-reaction times are 0.7-2 s (README, "Defaults and their sources")."""
+reaction times are 0.7-2 s (``docs/defaults.md``)."""
 MAX_DELAY_LAG = 6
 """``pomdp_delay`` needs ``floor(T_D / planner.dt) <= 6`` for the nominal ``T_D``: its
 dynamic program has ``5 ** floor(T_D / dt)`` states (6: about 45 ms a decision, 7: 4x that)."""
@@ -56,7 +56,7 @@ class CarFollowing(StrEnum):
     idm_cah = "idm_cah"
 
 
-class Predictor(StrEnum):
+class PredictorKind(StrEnum):
     """Planner's prediction model ``g`` of the other vehicles."""
 
     oracle = "oracle"
@@ -196,18 +196,18 @@ class PlannerParams:
     collision_penalty: float = _f(1e12, "finite collision cost, charged once per branch", lo=0.0)
     takeover_cost: float | None = _f(None, "the planner's cost of a take-over (negative); null "
                                            "means reward.warning_cost.takeover", hi=0.0)
-    belief_floor: float = _f(0.03, "POMDP plans only for modes with at least this belief (the "
-                                   "design's 1e-3 makes it chase twice-ignored alarms: README)",
-                             lo=0.0, hi=1.0)
+    belief_floor: float = _f(0.03, "POMDP plans only for modes with at least this belief "
+                                   "(1e-3 makes it chase twice-ignored alarms: "
+                                   "results/paper/README.md)", lo=0.0, hi=1.0)
     max_collision_risk: float | None = _f(
         DEFAULT_MAX_COLLISION_RISK, "the searchers choose only among warnings whose "
         "collision probability in their model (over the driver's mode and BRAKE deceleration "
         "and the predicted worlds) is at most this, and take over when none is; null: the "
         "paper's cost-only rule. Default: |reward.warning_cost.takeover| / "
         "planner.collision_penalty at the defaults (1e8 / 1e12), the risk at which the "
-        "paper's costs trade a collision against a take-over (README, \"Risk bound\")",
+        "paper's costs trade a collision against a take-over (docs/model.md, \"Risk bound\")",
         lo=0.0, hi=1.0)
-    predictor: Predictor = _f(Predictor.causal, "prediction model g of the other vehicles: "
+    predictor: PredictorKind = _f(PredictorKind.causal, "prediction model g of the other vehicles: "
                               "causal (from the perceived scene alone), constant_velocity, or "
                               "oracle (reads the scenario's script, which no car has: an upper "
                               "bound)")

@@ -2,10 +2,10 @@
 # (dotted under driver_monitoring: p_eyes_on.safe ...). confidence: read = seen in the
 # source's text (here: its abstract); derived = computed from a read figure (the note gives
 # how); assumed = no source found (the note says why the value is what it is). Summary and
-# references: README, "Driver monitoring".
+# references: docs/perception.md, "Driver monitoring".
 enabled:
   value: false
-  source: the project's design (issue 22)
+  source: warnsim's own assumption
   confidence: read
   note: off by default, so every committed result is unchanged; the camera is a switch
 p_eyes_on.safe:

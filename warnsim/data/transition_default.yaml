@@ -2,7 +2,7 @@
 # target mode right after warning w (paper section III-B).
 #
 # ILLUSTRATIVE NUMBERS. No published study separates the response to text, voice and alarm
-# warnings (see the README, "Sources"). The table encodes only the orderings the literature
+# warnings (see docs/defaults.md, "Sources"). The table encodes only the orderings the literature
 # supports: a more salient warning is noticed more often (Lee et al. 2002; Scott & Gray 2008:
 # visual slowest), and a startled, attentive driver sometimes brakes reflexively
 # (Wu & Boyle 2021, cited by the paper for pi_brake). Replace it with fitted numbers when a

@@ -1,8 +1,8 @@
 """The interface every warning method implements: warnsim's public API for plug-ins.
 
 A method outside warnsim subclasses :class:`WarningMethod`, sets ``name`` and implements
-``decide`` (README, "Add your own method"; ``examples/headway.py`` is a complete one). It is
-named ``file.py:Class``, ``module:Class`` or by an entry point of the group
+``decide`` (``docs/methods.md``, "Add your own method"; ``examples/headway.py`` is a complete
+one). It is named ``file.py:Class``, ``module:Class`` or by an entry point of the group
 ``warnsim.methods`` (:mod:`warnsim.methods`). What it may rely on: the hooks below are called
 in the order documented, one instance serves one episode at a time, the observation never
 holds the driver's true mode unless the class sets ``oracle = True``, and whatever

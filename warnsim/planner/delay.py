@@ -6,7 +6,7 @@ reaction to a warning shows one step later. With a reaction delay ``T_D`` it doe
 ``T_D`` after a warning a noticing driver acts exactly like a blind one. Planned this way,
 the paper's MDP stops warning as soon as the belief moves to the delayed reactions, and
 learns that the driver stayed blind only when ``T_D`` has passed (the reference run's mdp
-collides at cut_in 8.5 m this way: README, "What the comparison shows").
+collides at cut_in 8.5 m this way: results/paper/README.md, "What the comparison shows").
 
 Here the spine carries the belief over every world in which no reaction has been observed:
 the BLIND mass, every unexpired ``DELAY(BLIND -> .)`` packet, and the packets whose delay

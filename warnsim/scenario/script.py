@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from warnsim.config import ConfigError, Where, build_dataclass, is_number, type_name
+from warnsim.manoeuvre_types import TYPE_KEYS
 
 MAX_SPEED = 50.0
 """m/s: the speed limit of the shipped networks (``road.edg.xml``) and the ``maxSpeed`` of
@@ -90,10 +91,7 @@ class Manoeuvre:
     to_lane: int | None = None
     trigger: Trigger | None = None
 
-    KEYS: ClassVar[dict[str, tuple[str, ...]]] = {
-        "brake": ("target_speed", "decel"), "accelerate": ("target_speed", "accel"),
-        "hold": ("duration",), "stop": ("decel",), "cut_in": ("duration",),
-        "cut_out": ("duration", "to_lane")}
+    KEYS: ClassVar[dict[str, tuple[str, ...]]] = TYPE_KEYS  # warnsim.manoeuvre_types
 
     @classmethod
     def from_yaml(cls, value: Any, where: Where) -> Manoeuvre:

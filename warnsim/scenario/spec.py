@@ -20,6 +20,7 @@ from typing import Any, ClassVar
 
 from warnsim.config import ConfigError, Where, build_dataclass, to_plain, type_name
 from warnsim.config.loader import setting as _f
+from warnsim.manoeuvre_types import LANE_CHANGES
 from warnsim.scenario.families import ProtocolCase
 from warnsim.scenario.geometry import check_geometry
 from warnsim.scenario.script import (
@@ -342,9 +343,9 @@ class Scenario:
                 if to is not None and to not in ids:
                     raise ConfigError("scenario", f"{at}.trigger.to", f"no vehicle "
                                       f"{to!r}; vehicles: {', '.join(sorted(ids))}")
-                if m.type in ("cut_in", "cut_out"):
+                if m.type in LANE_CHANGES:
                     durations.add(m.duration)
-            changes = [m for m in script.manoeuvres if m.type in ("cut_in", "cut_out")]
+            changes = [m for m in script.manoeuvres if m.type in LANE_CHANGES]
             if changes and changes[0].type == "cut_in" and lane == self.ego.lane:
                 raise ConfigError("scenario", f"{key}.lane", f"a cut_in starts in another lane "
                                   f"than the ego's (ego.lane = {self.ego.lane})")
@@ -373,7 +374,7 @@ class Scenario:
         """The duration of the scenario's lane changes (s), ``None`` when it has none."""
         for _, _, script in self.scripts():
             for m in script.manoeuvres:
-                if m.type in ("cut_in", "cut_out"):
+                if m.type in LANE_CHANGES:
                     return m.duration
         return None
 

@@ -161,3 +161,52 @@ def launch_traci(args: list[str], source: str, gui: bool = False, gui_delay_ms: 
                             + (f": {err}" if err else "")) from None
         raise SumoError(f"SUMO refused {source}: {err or f'{exc} ({how})'}") from None
     return conn, proc
+
+
+class Connection:
+    """A running SUMO simulation and the API that drives it: libsumo (SUMO in this process,
+    one simulation per process) or TraCI (a ``sumo``/``sumo-gui`` process over a socket).
+    Both expose the same TraCI API as :attr:`api` and give the same bytes; what differs --
+    starting, closing, the process left to reap and how its loss is told -- is here, so the
+    rest of the adapter does not branch on the backend."""
+
+    def __init__(self, backend: str, api: Any, proc: subprocess.Popen[bytes] | None) -> None:
+        self.backend = backend
+        self.api = api
+        self.proc = proc
+
+    @classmethod
+    def start(cls, backend: str, args: list[str], source: str, gui: bool = False,
+              gui_delay_ms: float = 100.0) -> Connection:
+        """SUMO started with ``args`` (``args[0]`` the program name); a refusal is a
+        :class:`SumoError` naming ``source`` (the SUMO configuration)."""
+        if cls.runs_in_process(backend):
+            try:
+                libsumo.start(args)
+            except libsumo.TraCIException as exc:
+                raise SumoError(f"SUMO refused {source}: {exc}") from None
+            return cls(backend, libsumo, None)
+        api, proc = launch_traci(args, source, gui, gui_delay_ms)
+        return cls(backend, api, proc)
+
+    @staticmethod
+    def runs_in_process(backend: str) -> bool:
+        """Whether ``backend`` runs SUMO inside this process (libsumo)."""
+        return backend == "libsumo"
+
+    @property
+    def in_process(self) -> bool:
+        """Whether SUMO runs inside this process (libsumo: at most one simulation)."""
+        return self.proc is None
+
+    def close(self) -> None:
+        """Close the simulation (SUMO writes the ends of its outputs); over TraCI a lost
+        process raises one of :func:`lost_errors`."""
+        self.api.close()
+
+    def reap(self) -> None:
+        """Wait for a ``sumo`` process that was closed, and close its stderr."""
+        if self.proc is not None:
+            self.proc.wait()
+            if self.proc.stderr is not None:
+                self.proc.stderr.close()

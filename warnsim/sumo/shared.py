@@ -7,21 +7,18 @@ from __future__ import annotations
 import atexit
 import contextlib
 import os
-import subprocess
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import libsumo
-
 from warnsim.scenario.geometry import Placement
 from warnsim.scenario.spec import Scenario
 from warnsim.sumo.launch import (
+    Connection,
     SumoError,
     command_errors,
     how_it_ended,
-    launch_traci,
     lost_errors,
 )
 from warnsim.sumo.network import Road, read_road
@@ -54,12 +51,11 @@ class SharedSimulation:
 
     current: SharedSimulation | None = None
 
-    def __init__(self, key: tuple[Any, ...], tmp: tempfile.TemporaryDirectory[str], api: Any,
-                 proc: subprocess.Popen[bytes] | None) -> None:
+    def __init__(self, key: tuple[Any, ...], tmp: tempfile.TemporaryDirectory[str],
+                 conn: Connection) -> None:
         self.key = key
         self.tmp = tmp
-        self.api = api
-        self.proc = proc
+        self.conn = conn
         self.in_use = False  # an episode is running in it
 
     @classmethod
@@ -69,10 +65,9 @@ class SharedSimulation:
         return cls.current is not None and cls.current.in_use
 
     @classmethod
-    def attach(cls, world: SumoWorld, init: list[Placement]) -> Any:
+    def attach(cls, world: SumoWorld, init: list[Placement]) -> Connection:
         """The shared simulation for ``world``'s episode, with its vehicles added (inserted
-        by the next step); started first when there is none for this key. Returns the API
-        to drive it (``libsumo``, or the TraCI connection)."""
+        by the next step); started first when there is none for this key."""
         static = world._routes_xml(init, vehicles=False)
         args = world.args(Path("__VEHICLES__"))
         i = args.index("--seed")
@@ -90,20 +85,13 @@ class SharedSimulation:
             start = [*(a.replace("__VEHICLES__", str(types)) for a in args),
                      "--insertion-checks", "none"]
             try:
-                if world.backend == "libsumo":
-                    try:
-                        libsumo.start(start)
-                    except libsumo.TraCIException as exc:
-                        raise SumoError(f"SUMO refused {world.sc.sumocfg_path}: {exc}") from None
-                    api, proc = libsumo, None
-                else:
-                    api, proc = launch_traci(start, str(world.sc.sumocfg_path))
+                conn = Connection.start(world.backend, start, str(world.sc.sumocfg_path))
             except SumoError:
                 tmp.cleanup()
                 raise
-            shared = cls.current = cls(key, tmp, api, proc)
+            shared = cls.current = cls(key, tmp, conn)
             _register_release()
-        api = shared.api
+        api = shared.conn.api
         shared.in_use = True
         for p in init:
             try:
@@ -111,15 +99,16 @@ class SharedSimulation:
                                 departLane=str(p.lane), departPos=repr(p.front),
                                 departSpeed=repr(p.speed))
             except command_errors() as exc:
-                if shared.proc is not None and isinstance(exc, lost_errors()):
-                    how, err = how_it_ended(shared.proc)
+                proc = shared.conn.proc
+                if proc is not None and isinstance(exc, lost_errors()):
+                    how, err = how_it_ended(proc)
                     release_shared()
                     raise SumoError(f"{world.sc.name}: the sumo process ended before the "
                                     f"episode began ({how})" + (f": {err}" if err else "")
                                     ) from None
                 release_shared()
                 raise SumoError(f"{world.sc.name}: SUMO refused vehicle {p.vid}: {exc}") from None
-        return api
+        return shared.conn
 
     @classmethod
     def detach(cls) -> None:
@@ -128,8 +117,9 @@ class SharedSimulation:
         if shared is None:
             return
         try:
-            for vid in shared.api.vehicle.getIDList():
-                shared.api.vehicle.remove(vid)
+            api = shared.conn.api
+            for vid in api.vehicle.getIDList():
+                api.vehicle.remove(vid)
         except command_errors():  # lost: started again by the next one
             release_shared()
             return
@@ -178,9 +168,6 @@ def release_shared() -> None:
         return
     SharedSimulation.current = None
     with contextlib.suppress(Exception):  # already lost: nothing left to close
-        shared.api.close()
-    if shared.proc is not None:
-        shared.proc.wait()
-        if shared.proc.stderr is not None:
-            shared.proc.stderr.close()
+        shared.conn.close()
+    shared.conn.reap()
     shared.tmp.cleanup()

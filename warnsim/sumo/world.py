@@ -48,7 +48,6 @@ issued (:data:`WARNING_COLOURS`).
 from __future__ import annotations
 
 import os
-import subprocess
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -61,14 +60,15 @@ import numpy as np
 from warnsim.scenario.geometry import Placement, placements
 from warnsim.scenario.script import MAX_SPEED
 from warnsim.scenario.spec import Scenario
-from warnsim.scene import DANGEROUS, EGO, Scene, trigger_view
-from warnsim.script import ScriptRunner
+from warnsim.scene import EGO, Scene
+from warnsim.script import Command
+from warnsim.scripted import Scripts
 from warnsim.sumo.launch import (
     BACKENDS,
     WARNING_COLOURS,
+    Connection,
     SumoError,
     how_it_ended,
-    launch_traci,
     lost_errors,
 )
 from warnsim.sumo.network import ROUTE_ID, read_road
@@ -106,8 +106,9 @@ class SumoWorld:
         self.backend = backend
         self.gui = gui
         self.gui_delay_ms = gui_delay_ms
-        self.api: Any = libsumo
-        self._proc: subprocess.Popen[bytes] | None = None
+        self.api: Any = libsumo  # the connection's API (read every step)
+        self.conn: Connection | None = None  # the simulation this episode runs in
+        self._own: Connection | None = None  # one started for this episode alone
         self.sc = scenario
         self.extra_args = list(extra_args)
         self.seed = int(seed) % (2**31 - 1)
@@ -117,6 +118,7 @@ class SumoWorld:
         self.k = 0
         self.started = False
         self.collisions: list[tuple[str, str, str]] = []
+        self.scripts = Scripts(())  # the scripted vehicles' runners, made at reset
         # the sumocfg's own route files define the route; read (and checked) with the scenario
         self.road = read_road(scenario.sumocfg_path, str(scenario.sumocfg_path), scenario.route)
         self.fresh_reason = fresh_reason(scenario, self.extra_args, gui, reuse, self.road)
@@ -203,20 +205,17 @@ class SumoWorld:
             self.reusing = False
             self.fresh_reason = "another world's episode is running in the shared simulation"
         if self.reusing:
-            self.api = SharedSimulation.attach(self, init)
-            if self.backend == "libsumo":
-                _open_world = self
-        elif self.backend == "libsumo":
-            vehicles = self._write_vehicles(init)
-            release_shared()
-            try:
-                libsumo.start(self.args(vehicles))
-            except libsumo.TraCIException as exc:
-                raise SumoError(f"SUMO refused {self.sc.sumocfg_path}: {exc}") from None
-            self.api = libsumo
-            _open_world = self
+            conn = SharedSimulation.attach(self, init)
         else:
-            self.api = self._start_traci(self.args(self._write_vehicles(init)))
+            vehicles = self._write_vehicles(init)
+            if Connection.runs_in_process(self.backend):  # one simulation in the process
+                release_shared()
+            conn = self._own = Connection.start(self.backend, self.args(vehicles),
+                                                str(self.sc.sumocfg_path), self.gui,
+                                                self.gui_delay_ms)
+        self.conn, self.api = conn, conn.api
+        if conn.in_process:
+            _open_world = self
         self.started = True
         try:
             return self._first_scene(init)
@@ -234,12 +233,8 @@ class SumoWorld:
                             f"{sorted(expected)}")
         traffic = [vid for vid in ids if vid not in expected]  # inserted by the flows
         ids = [p.vid for p in init]
-        sc = self.sc
-        self._runners = [ScriptRunner(DANGEROUS, sc.dangerous.manoeuvres.manoeuvres,
-                                      sc.dangerous.speed, sc.ego.lane, self.dt),
-                         *(ScriptRunner(v.id, v.manoeuvres.manoeuvres, v.speed, sc.ego.lane,
-                                        self.dt) for v in sc.scripted.vehicles)]
-        speed_controlled = {EGO, *(r.vid for r in self._runners)}
+        self.scripts = Scripts.of(self.sc, self.dt)
+        speed_controlled = {EGO, *self.scripts.vids}
         for vid in ids:
             api.vehicle.subscribe(vid, _VARS)
             if vid in speed_controlled:
@@ -255,8 +250,7 @@ class SumoWorld:
         self._add_traffic(traffic)
         self.k = 0
         self.collisions = []
-        self._scene = self.scene()
-        return self._scene
+        return self.scene()
 
     def _add_traffic(self, vids: Sequence[str]) -> None:
         """Subscribe to vehicles SUMO inserted by itself (flows, route files)."""
@@ -294,23 +288,16 @@ class SumoWorld:
             frame = ROUTE_FRAMES[key] = route_frame(api, list(route))
         return frame
 
-    def _start_traci(self, args: list[str]) -> Any:
-        """Start the ``sumo`` (``sumo-gui``) binary for this episode alone and connect."""
-        api, self._proc = launch_traci(args, str(self.sc.sumocfg_path), self.gui,
-                                        self.gui_delay_ms)
-        return api
-
     def _lost(self, exc: BaseException, starting: bool = False) -> BaseException:
         """The error to raise for ``exc``, raised by a TraCI call: over TraCI, the SUMO
         process ended (killed, crashed, sumo-gui closed): a :class:`SumoError` saying
         when and how, with what it wrote on stderr; otherwise ``exc`` itself. ``starting``:
         in the first step, where SUMO quits on an error of its input (an output file it
         cannot open) as libsumo refuses to start."""
-        if self.backend != "traci":
-            return exc
         shared = SharedSimulation.current
-        proc = shared.proc if self.reusing and shared is not None else self._proc
-        if proc is None:
+        conn = (shared.conn if shared is not None else None) if self.reusing else self._own
+        proc = conn.proc if conn is not None else None
+        if proc is None:  # libsumo: nothing was lost but the call
             return exc
         how, err = how_it_ended(proc)
         if starting and proc.returncode is not None and proc.returncode > 0 and err:
@@ -337,25 +324,21 @@ class SumoWorld:
         error: BaseException | None = None
         if self.started:
             self.started = False
-            if self.backend == "libsumo":
+            if _open_world is self:
                 _open_world = None
             if self.reusing and not discard:
                 SharedSimulation.detach()
             elif self.reusing:
                 release_shared()
-            elif self.backend == "libsumo":
-                libsumo.close()
-            else:
+            elif self._own is not None:
                 try:
-                    self.api.close()  # SUMO writes the ends of its outputs
+                    self._own.close()  # SUMO writes the ends of its outputs
                 except lost_errors() as exc:
                     if not discard:  # the episode's own error, if any, says it already
                         error = self._lost(exc)
-        if self._proc is not None:
-            self._proc.wait()
-            if self._proc.stderr is not None:
-                self._proc.stderr.close()
-            self._proc = None
+        if self._own is not None:
+            self._own.reap()
+            self._own = None
         if self._tmp is not None:
             self._tmp.cleanup()
             self._tmp = None
@@ -408,30 +391,24 @@ class SumoWorld:
                      ego_lane_y=ego_lanes[int(ego[lane])], lane_width=self.sc.lane_width,
                      ids=ids, s=s, v=v, a=a, y=y, vy=vy, lane=ln,
                      length=lengths, width=widths, lane_ys=ego_lanes,
-                     scripts=tuple((r.vid, r.state) for r in self._runners))
+                     scripts=self.scripts.states())
 
-    def _script(self) -> None:
-        """Every scripted vehicle's command for the coming step, from the scene at its start."""
-        runners = self._runners
-        view = trigger_view(self._scene) if any(r.needs_view() for r in runners) else None
-        for r in runners:
-            cmd = r.step(self.t, view)
-            if cmd.lane_change is not None:
-                self.api.vehicle.changeLane(r.vid, cmd.lane_change, self.sc.duration + 1.0)
-            self.api.vehicle.setSpeed(r.vid, cmd.speed)
-
-    def advance(self, ego_speed: float) -> Scene:
-        """Set the ego's speed for the coming step (m/s), run the scripts, step SUMO, return
-        the new scene."""
+    def advance(self, ego_speed: float, commands: Sequence[tuple[str, Command]]) -> Scene:
+        """Set the ego's speed for the coming step (m/s) and each scripted vehicle's command
+        (:meth:`Scripts.step` of :attr:`scripts` on the scene at the step's start), step
+        SUMO, return the new scene."""
         try:
-            return self._advance(ego_speed)
+            return self._advance(ego_speed, commands)
         except lost_errors() as exc:
             raise self._lost(exc) from None
 
-    def _advance(self, ego_speed: float) -> Scene:
+    def _advance(self, ego_speed: float, commands: Sequence[tuple[str, Command]]) -> Scene:
         api = self.api
         api.vehicle.setSpeed(EGO, float(ego_speed))
-        self._script()
+        for vid, cmd in commands:
+            if cmd.lane_change is not None:
+                api.vehicle.changeLane(vid, cmd.lane_change, self.sc.duration + 1.0)
+            api.vehicle.setSpeed(vid, cmd.speed)
         api.simulationStep()
         self.k += 1
         if self.sc.traffic.active:
@@ -439,8 +416,7 @@ class SumoWorld:
         for c in api.simulation.getCollisions():
             if EGO in (c.collider, c.victim):
                 self.collisions.append((c.collider, c.victim, c.type))
-        self._scene = self.scene()
-        return self._scene
+        return self.scene()
 
     @property
     def ego_collided(self) -> bool:

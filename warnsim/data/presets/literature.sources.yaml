@@ -1,7 +1,7 @@
 # Sources of every value of literature.yaml, key by key (a transition entry by row.warning).
 # confidence: read = seen in the source's text or abstract record; secondary = through
 # another source; derived = computed from a read figure; assumed = no source found (the
-# note says why the value is what it is). Full references: README, "Driver presets".
+# note says why the value is what it is). Full references: docs/defaults.md, "References".
 driver.T_D:
   value: {dist: normal, mean: 0.9, std: 0.15, low: 0.5, high: 1.5}
   source: Belkadi & Campbell 2017 (HFES proceedings), 100-Car naturalistic study
@@ -9,7 +9,7 @@ driver.T_D:
   note: >-
     reaction 0.90 s (SD 0.15) of drivers who were rear-ended; the truncation to 0.5-1.5 s is
     assumed (Green 2000: 0.70-0.75 s fully expected, ~1.5 s surprise). No study separates the
-    reaction to a text, a voice and a tone warning (REFERENCES: not found), so one
+    reaction to a text, a voice and a tone warning (none was found), so one
     distribution serves every warning; a secondary task slows an auditory one by 148-221 ms
     (Mohebbi, Gray & Tan 2009), which the robustness sweep covers with slower populations.
 driver.T_R:
@@ -57,8 +57,7 @@ driver.non_responder_share:
   source: none
   confidence: assumed
   note: >-
-    no study giving the share of drivers who miss every warning was found (REFERENCES: "not
-    found anywhere"); the robustness sweep varies it
+    no study giving the share of drivers who miss every warning was found; the robustness sweep varies it
 driver.action_noise_sigma:
   value: 0.1
   source: none

@@ -4,14 +4,14 @@
 # maker); derived = computed from a read figure (the note gives the arithmetic); assumed = no
 # source found (the note says why the value is what it is). A datasheet "accuracy" is taken as
 # one standard deviation throughout (an assumption: datasheets do not say). Full references:
-# README, "Sensor presets". Not read anywhere (so not used): the detection-range and
+# docs/perception.md, "Sensor presets: production". Not read anywhere (so not used): the detection-range and
 # lateral-coverage clauses of ISO 15623 (only its scope and table of contents were reachable)
 # and a manufacturer's own ARS 408 / ARS 430 / ARS 540 datasheet.
 radar.enabled:
   value: true
   source: 'the preset''s design'
   confidence: read
-  note: a forward radar and a forward camera, fused, as on current FCW/AEB cars (issue 22)
+  note: a forward radar and a forward camera, fused, as on current FCW/AEB cars
 radar.range_max:
   value: 160.0
   source: Bosch mid-range radar (MRR), front version; press reports
