@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -244,3 +245,17 @@ def test_sensor_presets_lie_under_a_files_own_values(tmp_path: Path) -> None:
     paths = {p for p, _, _ in field_docs()}
     assert {"sensors.preset", "sensors.radar.latency", "sensors.camera.occlusion",
             "sensors.tracker.coast"} <= paths
+
+
+def test_a_whole_section_override_keeps_the_named_presets_other_values() -> None:
+    """``--set driver={preset: literature, T_D: 1.2}`` is the literature driver with that
+    reaction time, as the dotted overrides say it (its other values are the preset's, not
+    the dataclass defaults); the same for a sensor section over the production preset."""
+    from warnsim.config import load_config
+
+    mapping = load_config(None, {"driver": {"preset": "literature", "T_D": 1.2}})
+    dotted = load_config(None, {"driver.preset": "literature", "driver.T_D": 1.2})
+    assert mapping == dotted
+    assert mapping.driver.brake_decel is not None  # the preset's, kept
+    radar = load_config(None, {"sensors.radar": {"latency": 0.2}})
+    assert radar.sensors.radar == dataclasses.replace(load_config().sensors.radar, latency=0.2)

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Mapping
+from enum import Enum
+from pathlib import Path
 from typing import Any
 
 from warnsim.config.loader import (
@@ -16,7 +18,7 @@ from warnsim.config.loader import (
     read_yaml,
     to_plain,
 )
-from warnsim.config.sections import DriverParams, DriverPreset, IdmParams
+from warnsim.config.sections import DriverParams, IdmParams
 from warnsim.config.sensing import SensorPreset, SensorsParams
 from warnsim.config.values import load_default_transition
 
@@ -24,10 +26,25 @@ PRESET_DIR = DATA_DIR / "presets"
 
 
 @functools.cache
-def _preset_file(name: str) -> dict[str, Any]:
-    path = PRESET_DIR / f"{name}.yaml"
+def _preset_file(directory: Path, name: str, sections: tuple[str, ...]) -> dict[str, Any]:
+    """The sections of preset file ``DIRECTORY/NAME.yaml`` (none: the defaults): a partial
+    configuration of ``sections`` alone, naming no preset itself."""
+    path = directory / f"{name}.yaml"
     data = read_yaml(path) if path.is_file() else {}
-    return data or {}
+    data = data or {}
+    if not isinstance(data, Mapping) or set(data) - set(sections):
+        raise ConfigError(str(path), "", f"a preset holds the sections {', '.join(sections)} "
+                          "only")
+    out: dict[str, Any] = {}
+    for key, section in data.items():
+        section = section or {}  # an empty section: the defaults
+        if not isinstance(section, Mapping):
+            raise ConfigError(str(path), key, "must be a mapping")
+        if "preset" in section:
+            raise ConfigError(str(path), f"{key}.preset", "a preset file does not name a "
+                              "preset")
+        out[key] = dict(section)
+    return out
 
 
 def preset_doc(name: str) -> dict[str, Any]:
@@ -35,7 +52,7 @@ def preset_doc(name: str) -> dict[str, Any]:
     defaults with the preset file's values laid over them."""
     base = {"driver": to_plain(DriverParams()), "idm": to_plain(IdmParams()),
             "transition": to_plain(load_default_transition())}  # TRUTH_SECTIONS
-    doc = deep_merge(base, _preset_file(name))
+    doc = deep_merge(base, _preset_file(PRESET_DIR, name, ("driver", "idm", "transition")))
     doc["driver"]["preset"] = name
     return doc
 
@@ -58,27 +75,11 @@ def preset_name(data: Mapping[str, Any], overrides: Mapping[str, Any],
 SENSOR_PRESET_DIR = DATA_DIR / "sensors"
 
 
-@functools.cache
-def _sensor_preset_file(name: str) -> dict[str, Any]:
-    """The ``sensors`` section of ``warnsim/data/sensors/NAME.yaml`` (``ideal`` has none: it
-    is the defaults); the file holds a partial configuration with ``sensors`` alone."""
-    path = SENSOR_PRESET_DIR / f"{name}.yaml"
-    data = read_yaml(path) if path.is_file() else {}
-    data = data or {}
-    if not isinstance(data, Mapping) or set(data) - {"sensors"}:
-        raise ConfigError(str(path), "", "a sensor preset holds one section, sensors")
-    section = data.get("sensors") or {}
-    if not isinstance(section, Mapping):
-        raise ConfigError(str(path), "sensors", "must be a mapping")
-    if "preset" in section:
-        raise ConfigError(str(path), "sensors.preset", "a preset file does not name a preset")
-    return dict(section)
-
-
 def sensor_preset_doc(name: str) -> dict[str, Any]:
     """The full ``sensors`` section of sensor preset ``name``: the defaults (``ideal``) with
     the preset file's values laid over them."""
-    doc = deep_merge(to_plain(SensorsParams()), _sensor_preset_file(name))
+    doc = deep_merge(to_plain(SensorsParams()),
+                     _preset_file(SENSOR_PRESET_DIR, name, ("sensors",)).get("sensors", {}))
     doc["preset"] = name
     return doc
 
@@ -96,15 +97,10 @@ def default_sensors() -> SensorsParams:
                          str(SENSOR_PRESET_DIR / f"{name}.yaml"), {})
 
 
-def check_sensor_preset(name: Any, where: Where) -> str:
-    allowed = [p.value for p in SensorPreset]
-    if not isinstance(name, str) or name not in allowed:
-        raise where.error(f"must be one of {', '.join(allowed)}, got {name!r}")
-    return name
-
-
-def check_preset(name: Any, where: Where) -> str:
-    allowed = [p.value for p in DriverPreset]
+def check_choice(name: Any, choices: type[Enum], where: Where) -> str:
+    """``name`` if it is one of the values of the enum ``choices`` (a preset's name), else
+    one error naming them."""
+    allowed = [p.value for p in choices]
     if not isinstance(name, str) or name not in allowed:
         raise where.error(f"must be one of {', '.join(allowed)}, got {name!r}")
     return name

@@ -28,8 +28,7 @@ from warnsim.config.loader import (
 from warnsim.config.loader import setting as _f
 from warnsim.config.presets import (
     DEFAULT_SENSOR_PRESET,
-    check_preset,
-    check_sensor_preset,
+    check_choice,
     default_sensors,
     preset_doc,
     preset_name,
@@ -40,6 +39,7 @@ from warnsim.config.sections import (
     BaselineParams,
     CausalParams,
     DriverParams,
+    DriverPreset,
     EstimatorParams,
     IdmParams,
     PlannerParams,
@@ -47,7 +47,7 @@ from warnsim.config.sections import (
     TakeoverParams,
     VehicleLimits,
 )
-from warnsim.config.sensing import DriverMonitoringParams, SensorsParams
+from warnsim.config.sensing import DriverMonitoringParams, SensorPreset, SensorsParams
 from warnsim.config.values import TransitionTable, Truth, load_default_transition
 
 
@@ -121,7 +121,8 @@ def _truth_sections(driver: DriverParams, idm: IdmParams, transition: Transition
     over = truth.to_yaml()
     name = (over.get("driver") or {}).get("preset")
     if name is not None:
-        doc.update(preset_doc(check_preset(name, Where("config", "truth.driver.preset"))))
+        doc.update(preset_doc(check_choice(name, DriverPreset,
+                                            Where("config", "truth.driver.preset"))))
     doc = deep_merge(doc, over)
     return (build_dataclass(DriverParams, doc["driver"], Where("config", "truth.driver")),
             build_dataclass(IdmParams, doc["idm"], Where("config", "truth.idm")),
@@ -139,40 +140,41 @@ def build_config(data: Any, source: str = "config",
         raise ConfigError(source, "", f"top level must be a mapping, got {type_name(data)}")
     try:
         name = preset_name(data, overrides)
+        presets: dict[str, Any] = {}
         if name is not None:
-            data = deep_merge(preset_doc(check_preset(name, Where(source, "driver.preset"))),
-                              data)
+            where = Where(source, "driver.preset")
+            presets = preset_doc(check_choice(name, DriverPreset, where))
+            data = deep_merge(presets, data)
         name = preset_name(data, overrides, "sensors")
         if name is None:
             name = DEFAULT_SENSOR_PRESET.value
         if "sensors" in data and data["sensors"] is None:  # an empty section: the defaults
             data = {**data, "sensors": {}}
         where = Where(source, "sensors.preset")
-        sensors = sensor_preset_doc(check_sensor_preset(name, where))
+        sensors = sensor_preset_doc(check_choice(name, SensorPreset, where))
         data = deep_merge({"sensors": sensors}, data)
         merged = apply_overrides(_with_custom_defaults(data, overrides),
-                                 _over_sensor_preset(overrides, sensors))
+                                 _over_presets(overrides, {**presets, "sensors": sensors}))
     except ConfigError as exc:
         raise override_error(exc, overrides, origins) from None
     return build_checked(Config, merged, source, overrides, origins)
 
 
-def _over_sensor_preset(overrides: dict[str, Any], sensors: Mapping[str, Any]
-                        ) -> dict[str, Any]:
-    """``overrides`` where one that sets a whole ``sensors`` section (``sensors``,
-    ``sensors.radar``, ...) to a mapping is laid over the preset's values of that section:
-    the keys it leaves out keep the preset's (the defaults of sensors), not the ideal
-    values of the dataclasses."""
+def _over_presets(overrides: dict[str, Any], presets: Mapping[str, Any]) -> dict[str, Any]:
+    """``overrides`` where one that sets a whole section of a preset (``sensors``,
+    ``sensors.radar``, ...; ``driver``, ``idm``, ``transition`` when a driver preset is
+    named) to a mapping is laid over the preset's values of that section: the keys it
+    leaves out keep the preset's, not the dataclasses' defaults."""
     out = dict(overrides)
     for key, value in overrides.items():
         parts = key.split(".")
-        if parts[0] != "sensors" or not isinstance(value, Mapping):
+        if parts[0] not in presets or not isinstance(value, Mapping):
             continue
-        base: Any = sensors
+        base: Any = presets[parts[0]]
         for part in parts[1:]:
             base = base.get(part) if isinstance(base, Mapping) else None
         if isinstance(base, Mapping):
-            out[key] = deep_merge(base, value)
+            out[key] = deep_merge(base, value, key)
     return out
 
 

@@ -135,7 +135,7 @@ def launch_traci(args: list[str], source: str, gui: bool = False, gui_delay_ms: 
         cmd += ["--start", "true", "--quit-on-end", "true", "--delay", repr(float(gui_delay_ms))]
     port = sumolib.miscutils.getFreeSocketPort()
     name = Path(cmd[0]).name
-    tries, wait = 2000, 0.005  # about 10 s for SUMO to load and open its port
+    tries, wait = 6000, 0.005  # about 30 s for SUMO to load and open its port (a loaded machine)
     try:
         proc = subprocess.Popen([*cmd, "--remote-port", str(port)], stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE)
