@@ -108,3 +108,9 @@ def test_a_type_only_import_is_no_edge() -> None:
                      "else:\n    import b\ndef f():\n    import c\n")
     names = {a.name for n in _runtime_nodes(tree) if isinstance(n, ast.Import) for a in n.names}
     assert names == {"b", "c"}
+
+
+def test_no_module_is_over_about_500_lines() -> None:
+    """One face per concern: a module that grows past this is two concerns."""
+    sizes = {name: len(path.read_text().splitlines()) for name, path in _modules().items()}
+    assert max(sizes.values()) <= 520, sorted(sizes.items(), key=lambda kv: -kv[1])[:3]
