@@ -37,6 +37,14 @@ class Kind(IntEnum):
 BEHAVIOURS: tuple[Kind, ...] = (Kind.SAFE, Kind.BLIND, Kind.BRAKE)
 """Kinds that produce an action directly; a DELAY acts as its ``before`` behaviour."""
 
+SAFE_B, BLIND_B, BRAKE_B = (BEHAVIOURS.index(k) for k in (Kind.SAFE, Kind.BLIND, Kind.BRAKE))
+"""The behaviour codes (indices into :data:`BEHAVIOURS`, plain ints) that
+:attr:`ModeSpace.behaviour` holds and the compiled kernels' behaviour schedules use."""
+AEB_B = len(BEHAVIOURS)
+"""The planner's AEB pseudo-behaviour (after a take-over with ``takeover.model: aeb``): the
+AEB's command until it hands back, then SAFE (:mod:`warnsim.planner.kernel`); no mode of the
+driver has it."""
+
 DELAY_PAIRS: tuple[tuple[Kind, Kind], ...] = (
     (Kind.BLIND, Kind.SAFE),
     (Kind.BLIND, Kind.BRAKE),

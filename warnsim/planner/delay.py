@@ -392,16 +392,17 @@ class DelayAwareSearch:
         if total <= 0.0:
             none = np.full((N_W, s.horizon), -1, dtype=np.int64)
             return np.zeros(N_W), 0.0, none, np.zeros(N_W), none
-        spine = np.array([s.schedules[self.blind]])
+        spine_sched = np.array([s.schedules[self.blind]])
         roll_step = np.concatenate([self._roll_step, np.zeros(len(root_idx), np.int64)])
         roll_sched = np.concatenate([self._roll_sched, s.schedules[root_idx].reshape(
             len(root_idx), -1)]) if root_idx else self._roll_sched
         roll_root = np.zeros(len(roll_step), dtype=np.int64)
+        tree = kernel.Branches(spine_sched, roll_root, roll_step, roll_sched,
+                               np.full(1, -1, dtype=np.int64),
+                               np.full(len(roll_step), -1, dtype=np.int64))
         spine_rew, spine_coll, roll_rew, roll_coll = kernel.simulate_tree(
-            float(x0), float(v0), spine, roll_root, roll_step, roll_sched, pred.front,
-            pred.rear, pred.v, pred.in_path, s.param_rows(1) if params is None else params,
-            s.every, s.horizon, float(a0), pred.accel_now, np.full(1, -1, dtype=np.int64),
-            np.full(len(roll_step), -1, dtype=np.int64))
+            float(x0), float(v0), float(a0), tuple(tree), tuple(pred.arrays),
+            s.param_rows(1) if params is None else params, tuple(s.settings))
         returns = kernel.rollout_returns(roll_rew, roll_coll, roll_step, s.every, s.gamma,
                                          s.penalty)
         H = s.horizon

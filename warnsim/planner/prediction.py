@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from warnsim.planner import oracle_kernel
+from warnsim.planner import kernel, oracle_kernel
 from warnsim.scenario import Scenario
 from warnsim.scene import DANGEROUS, Scene
 
@@ -53,6 +53,11 @@ class Prediction:
     def accel_now(self) -> np.ndarray:
         """``(J,)``: each candidate's acceleration over the step before the prediction."""
         return np.zeros(self.front.shape[1]) if self.a_now is None else self.a_now
+
+    @property
+    def arrays(self) -> kernel.Predicted:
+        """The arrays as the searcher's kernels take them."""
+        return kernel.Predicted(self.front, self.rear, self.v, self.in_path, self.accel_now)
 
     @property
     def steps(self) -> int:

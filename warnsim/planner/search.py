@@ -19,7 +19,7 @@ import numpy as np
 
 from warnsim.config import Config
 from warnsim.driver import DriverModel
-from warnsim.modes import ModeSpace
+from warnsim.modes import AEB_B, BRAKE_B, ModeSpace
 from warnsim.planner import kernel
 from warnsim.planner.prediction import Prediction
 from warnsim.transition import TransitionModel
@@ -55,9 +55,18 @@ class RootBatch:
     roll_same: np.ndarray  # (B,) that row's same rollout, where neither it nor its spine
     # before it brakes (the rows then differ only in a deceleration they never use), or -1
 
+    @cached_property
+    def branches(self) -> kernel.Branches:
+        """The schedules as the kernels take them (built once per batch)."""
+        return kernel.Branches(self.spine_sched, self.roll_root, self.roll_step,
+                               self.roll_sched, self.spine_same, self.roll_same)
 
-A_DEC_AT = 6
-"""``params[6]`` is BRAKE's acceleration (``DriverModel.a_decelerate``)."""
+    @cached_property
+    def outcomes(self) -> kernel.Outcomes:
+        """The warnings' probabilities as the kernels take them (built once per batch)."""
+        return kernel.Outcomes(self.roll_prob, self.stay_prob)
+
+
 MAX_BATCHES = 4096
 """Root sets whose stacked trees a searcher keeps (then it starts afresh)."""
 
@@ -86,12 +95,21 @@ class TreeSearch:
         idm = model.idm
         rw = cfg.reward
         self.aeb = cfg.takeover.model.value == "aeb"
-        self.params = np.array([idm.v0, idm.T, idm.s0, idm.a, idm.b, idm.delta,
-                                model.a_decelerate, model.accel_max, model.decel_max,
-                                model.step_length, rw.w_v, rw.w_acc, rw.v_desire,
-                                *cfg.takeover.vector(model.decel_max, model.step_length),
-                                *model.vector],
-                               dtype=float)
+        row = {"v0": idm.v0, "T": idm.T, "s0": idm.s0, "a": idm.a, "b": idm.b,
+               "delta": idm.delta, "a_decelerate": model.a_decelerate,
+               "accel_max": model.accel_max, "decel_max": model.decel_max,
+               "dt": model.step_length, "w_v": rw.w_v, "w_acc": rw.w_acc,
+               "v_desire": rw.v_desire,
+               **dict(zip(kernel.AEB_FIELDS, cfg.takeover.vector(model.decel_max,
+                                                                 model.step_length),
+                          strict=True)),
+               **dict(zip(kernel.CF_FIELDS, model.vector, strict=True))}
+        if set(row) != set(kernel.PARAM_FIELDS):
+            raise AssertionError(f"parameter row {sorted(row)} is not kernel.PARAM_FIELDS")
+        self.params = np.array([row[f] for f in kernel.PARAM_FIELDS], dtype=float)
+        # the numbers every decision's kernels take
+        self.settings = kernel.SearchSettings(self.every, self.horizon, self.gamma,
+                                              self.penalty, self.costs)
         self._structures: dict[int, TreeStructure] = {}
         self._batches: dict[tuple[int, ...], RootBatch] = {}
         self._rows: dict[tuple[int, tuple[float, ...] | None], np.ndarray] = {}
@@ -106,7 +124,7 @@ class TreeSearch:
                 self._rows.clear()
             rows = np.tile(self.params, (n, 1))
             if brake is not None:
-                rows[:, A_DEC_AT] = brake
+                rows[:, kernel.P_A_DECELERATE] = brake
             self._rows[key] = rows
         return rows
 
@@ -146,8 +164,8 @@ class TreeSearch:
     @cached_property
     def schedules(self) -> np.ndarray:
         """``(n_modes, K)``: behaviour of mode ``i`` at each step of its own trajectory (the
-        AEB pseudo-mode: ``kernel.AEB_B`` throughout; the kernel hands back to SAFE)."""
-        behaviour = np.append(self.space.behaviour, kernel.AEB_B) if self.aeb \
+        AEB pseudo-mode: ``AEB_B`` throughout; the kernel hands back to SAFE)."""
+        behaviour = np.append(self.space.behaviour, AEB_B) if self.aeb \
             else self.space.behaviour
         return behaviour[self.mode_after[:, :-1]].astype(np.int8)
 
@@ -215,12 +233,12 @@ class TreeSearch:
                 first[mode] = row
                 continue
             src = first[mode]
-            spine_brakes = s.spine_sched == kernel.BRAKE_B
+            spine_brakes = s.spine_sched == BRAKE_B
             if not spine_brakes.any():
                 spine_same[row] = src
             before = np.concatenate([[0], np.cumsum(spine_brakes)])
             for j, t in enumerate(s.roll_step):
-                if not before[t * self.every] and not (s.roll_sched[j] == kernel.BRAKE_B).any():
+                if not before[t * self.every] and not (s.roll_sched[j] == BRAKE_B).any():
                     roll_same[start[row] + j] = start[src] + j
         return spine_same, roll_same
 
@@ -236,11 +254,9 @@ class TreeSearch:
         outputs and each rollout's root row."""
         self._check(pred)
         b = self.batch(roots)
-        out = kernel.simulate_tree(float(x0), float(v0), b.spine_sched, b.roll_root,
-                                   b.roll_step, b.roll_sched, pred.front, pred.rear, pred.v,
-                                   pred.in_path, self.param_rows(len(roots)), self.every,
-                                   self.horizon, float(a0), pred.accel_now, b.spine_same,
-                                   b.roll_same)
+        out = kernel.simulate_tree(float(x0), float(v0), float(a0), tuple(b.branches),
+                                   tuple(pred.arrays), self.param_rows(len(roots)),
+                                   tuple(self.settings))
         return [self.structure(r) for r in roots], out, b.roll_root
 
     def q_values(self, x0: float, v0: float, pred: Prediction, roots: list[int],
@@ -260,9 +276,6 @@ class TreeSearch:
         model's)."""
         self._check(pred)
         b = self.batch(roots)
-        return kernel.search_tree(float(x0), float(v0), b.spine_sched, b.roll_root,
-                                  b.roll_step, b.roll_sched, b.roll_prob, b.stay_prob,
-                                  pred.front, pred.rear, pred.v, pred.in_path,
-                                  self.param_rows(len(roots), brake), self.every,
-                                  self.horizon, float(a0), pred.accel_now, self.costs,
-                                  self.gamma, self.penalty, b.spine_same, b.roll_same)
+        return kernel.search_tree(float(x0), float(v0), float(a0), tuple(b.branches),
+                                  tuple(b.outcomes), tuple(pred.arrays),
+                                  self.param_rows(len(roots), brake), tuple(self.settings))
