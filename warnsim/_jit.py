@@ -11,12 +11,13 @@ import os
 from collections.abc import Callable
 from typing import Any
 
+_numba_njit: Any  # numba.njit, typed loosely: ``_nrt`` is an option numba's signature leaves out
 try:  # pragma: no cover - exercised by whichever environment runs
-    import numba as _numba
+    from numba import njit as _numba_njit
 except ImportError:  # pragma: no cover
-    _numba = None
+    _numba_njit = None
 
-JIT_ENABLED = _numba is not None and os.environ.get("WARNSIM_NO_JIT", "") != "1"
+JIT_ENABLED = _numba_njit is not None and os.environ.get("WARNSIM_NO_JIT", "") != "1"
 
 
 def njit(fn: Callable[..., Any] | None = None, *, helper: bool = False) -> Any:
@@ -30,7 +31,7 @@ def njit(fn: Callable[..., Any] | None = None, *, helper: bool = False) -> Any:
     compile one that does). No floating-point result changes."""
     def wrap(f: Callable[..., Any]) -> Callable[..., Any]:
         if JIT_ENABLED:
-            return _numba.njit(cache=True, _nrt=not helper)(f)  # type: ignore[union-attr]
+            return _numba_njit(cache=True, _nrt=not helper)(f)
         return f
 
     return wrap if fn is None else wrap(fn)

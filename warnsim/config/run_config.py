@@ -162,13 +162,16 @@ def build_config(data: Any, source: str = "config",
 
 def _over_presets(overrides: dict[str, Any], presets: Mapping[str, Any]) -> dict[str, Any]:
     """``overrides`` where one that sets a whole section of a preset (``sensors``,
-    ``sensors.radar``, ...; ``driver``, ``idm``, ``transition`` when a driver preset is
+    ``sensors.radar``, ...; ``driver``, ``idm`` or ``transition`` when a driver preset is
     named) to a mapping is laid over the preset's values of that section: the keys it
-    leaves out keep the preset's, not the dataclasses' defaults."""
+    leaves out keep the preset's, not the dataclasses' defaults. A value inside a driver
+    section (a population, a warning's distribution) is set whole, as before."""
     out = dict(overrides)
     for key, value in overrides.items():
         parts = key.split(".")
         if parts[0] not in presets or not isinstance(value, Mapping):
+            continue
+        if parts[0] != "sensors" and len(parts) > 1:  # inside a section: a value, set whole
             continue
         base: Any = presets[parts[0]]
         for part in parts[1:]:

@@ -229,11 +229,15 @@ class DelayAwarePOMDP(ApproximatePOMDP):
     def q_values(self, obs: Observation, belief: BeliefFilter
                  ) -> tuple[np.ndarray, list[str], np.ndarray, str, np.ndarray]:
         worlds = self.worlds(obs)
-        out = [self._q_world(obs, belief, pred) for _, pred in worlds]
-        if any(o is None for o in out):  # nothing above the floor: the most likely mode
+        found = [self._q_world(obs, belief, pred) for _, pred in worlds]
+        out = [o for o in found if o is not None]
+        if len(out) < len(found):  # nothing above the floor: the most likely mode
             return super().q_values(obs, belief)
-        q = sum(w * o[0] for (w, _), o in zip(worlds, out, strict=True))
-        risk = sum(w * o[4] for (w, _), o in zip(worlds, out, strict=True))
+        q: Any = 0  # the worlds' weighted sums, added left to right as sum() does
+        risk: Any = 0
+        for (w, _), o in zip(worlds, out, strict=True):
+            q = q + w * o[0]
+            risk = risk + w * o[4]
         _, labels, weights, plan, _ = out[0]
         return q, labels, weights, plan, risk
 

@@ -414,17 +414,19 @@ class DelayAwareSearch:
         if c >= 0:
             r_b[c // s.every] -= s.penalty
         alive = np.array([c < 0 or c >= t * s.every for t in range(H + 1)])
-        clocks, rows, afters = [], [], []
+        clocks: list[int] = []
+        rows: list[int] = []
+        afters: list[int] = []
         for i in root_idx:
             m = sp.modes[i]
             if m.kind is Kind.DELAY:
                 clocks.append(m.clock)
-                rows.append(i)
+                rows.append(int(i))
                 afters.append(self.safe if m.after is Kind.SAFE else self.brake)
             else:  # a just-expired target: its reaction is still to be seen
                 clocks.append(0)
-                rows.append(self.delays[0] if len(self.delays) else i)
-                afters.append(i)
+                rows.append(int(self.delays[0]) if len(self.delays) else int(i))
+                afters.append(int(i))
         credit = returns[n_grid:].astype(float)
         root = (masses.astype(float), np.array(clocks, dtype=np.int64),
                 np.array(rows, dtype=np.int64), np.array(afters, dtype=np.int64))
