@@ -15,7 +15,6 @@ from scenes import scenario_copy
 from warnsim.config import load_config
 from warnsim.episode import run_episode
 from warnsim.methods import make_method
-from warnsim.methods.planners import causal_settings
 from warnsim.planner.causal import HYPOTHESES, CausalPredictor, kf_step
 from warnsim.scenario import Scenario, load_scenario
 from warnsim.scene import Scene
@@ -70,7 +69,7 @@ def test_the_filter_recovers_a_known_acceleration_from_noisy_speeds() -> None:
 ])
 def test_the_weights_move_to_the_true_hypothesis(manoeuvres, truth) -> None:
     sc = lead(manoeuvres)
-    pred = CausalPredictor(causal_settings(CFG), DT)
+    pred = CausalPredictor(CFG.causal, DT, CFG.planner.belief_floor)
     for s in scenes(sc, seconds=2.0):
         pred.update(s)
     w = dict(zip(HYPOTHESES, pred.weights("dangerous"), strict=True))
@@ -95,7 +94,7 @@ def test_each_hypothesis_predicts_the_sumo_trajectory_it_describes(manoeuvres, h
     at 9 m/s is a decaying deceleration only roughly (within 1.5 m over 3 s)."""
     sc = lead(manoeuvres)
     seen = scenes(sc, seconds=4.5)
-    pred = CausalPredictor(causal_settings(CFG), DT)
+    pred = CausalPredictor(CFG.causal, DT, CFG.planner.belief_floor)
     for s in seen[:11]:
         pred.update(s)
     h = HYPOTHESES.index(hypothesis)

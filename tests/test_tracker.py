@@ -15,8 +15,8 @@ import math
 import numpy as np
 import pytest
 
-from warnsim.config import load_config
-from warnsim.planner.causal import CausalPredictor, CausalSettings
+from warnsim.config import CausalParams, load_config
+from warnsim.planner.causal import CausalPredictor
 from warnsim.scene import Scene
 from warnsim.sensors import Perception, PerceptionParams, SensorParams, TrackerParams
 from warnsim.tracker import VAR_MIN, Filters, imm_correct, imm_predict
@@ -197,11 +197,11 @@ def test_compiled_kernels_agree_with_plain_python() -> None:
 def test_the_causal_predictor_reads_a_tracked_scene_as_filtered() -> None:
     """On the sensors' object list (``tracked``) the causal predictor takes the tracker's
     speed and acceleration as they are; on an exact scene it runs its own speed filter."""
-    settings = CausalSettings(priors=(0.5, 0.3, 0.18, 0.02))
+    settings = CausalParams()  # priors 0.5, 0.3, 0.18, 0.02
     sc = lead_scene(0.0, 20.0, 12.0, -3.0, 100.0, 14.0)
     tracked = dataclasses.replace(sc, tracked=True)
     for first in (sc, tracked):
-        pred = CausalPredictor(settings, DT)
+        pred = CausalPredictor(settings, DT, 0.03)
         pred.update(first)
         nxt = dataclasses.replace(first, t=DT, v=np.array([11.7]))
         pred.update(nxt)

@@ -13,7 +13,6 @@ from warnsim.driver import DriverModel, seconds_to_steps
 from warnsim.estimator import BeliefFilter
 from warnsim.methods.base import EpisodeContext, Observation, WarningMethod
 from warnsim.modes import BLIND, Kind, Mode, ModeSpace
-from warnsim.planner.causal import HYPOTHESES, CausalSettings
 from warnsim.planner.delay import DelayAwareSearch, check_delay_lag
 from warnsim.planner.prediction import Prediction, Predictor
 from warnsim.planner.predictors import make_predictor
@@ -32,15 +31,6 @@ def tree_search(cfg: Config, model: DriverModel, every: int) -> TreeSearch:
     space = ModeSpace.cached(seconds_to_steps(cfg.driver.T_D.nominal, dt),
                              seconds_to_steps(cfg.driver.T_R.nominal, dt))
     return TreeSearch(cfg, model, space, TransitionModel.cached(cfg.model_transition, space), every)
-
-
-def causal_settings(cfg: Config) -> CausalSettings:
-    """The causal predictor's settings from the configuration."""
-    c = cfg.causal
-    return CausalSettings(priors=tuple(getattr(c.priors, h) for h in HYPOTHESES),
-                          accel_tau=c.accel_tau, emergency_decel=c.emergency_decel,
-                          accel_sigma=c.accel_sigma, switch=c.switch, jerk_sigma=c.jerk_sigma,
-                          speed_sigma=c.speed_sigma, floor=cfg.planner.belief_floor)
 
 
 def choose(q: np.ndarray, risk: np.ndarray, bound: float | None) -> WarningLevel:
@@ -66,8 +56,8 @@ class PlannerMethod(WarningMethod):
         self.search = tree_search(ctx.cfg, ctx.model, ctx.decision_steps)
         self.space = self.search.space
         self.predictor: Predictor = make_predictor(
-            ctx.cfg.planner.predictor.value, ctx.scenario, causal_settings(ctx.cfg),
-            ctx.step_length)
+            ctx.cfg.planner.predictor.value, ctx.scenario, ctx.cfg.causal, ctx.step_length,
+            ctx.cfg.planner.belief_floor)
         self.cfg = ctx.cfg
         self._log: dict[str, Any] | None = None
 

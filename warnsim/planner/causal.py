@@ -37,24 +37,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from warnsim._jit import njit
+from warnsim.config import CausalParams
 from warnsim.planner.prediction import Prediction, Predictor, _lateral_limits, pack
 from warnsim.scene import Scene
 
 HYPOTHESES = ("decay", "constant_speed", "constant_accel", "emergency_brake")
-
-
-@dataclass(frozen=True)
-class CausalSettings:
-    """The numbers of :class:`CausalPredictor` (``causal.*`` in the configuration)."""
-
-    priors: tuple[float, ...]  # per HYPOTHESES, sums to 1
-    accel_tau: float = 1.5
-    emergency_decel: float = 6.0
-    accel_sigma: float = 0.5
-    switch: float = 0.02
-    jerk_sigma: float = 10.0
-    speed_sigma: float = 0.05
-    floor: float = 0.03
+"""The hypotheses, in the order of their weights (the fields of ``causal.priors``)."""
 
 
 @dataclass
@@ -89,7 +77,7 @@ def kf_step(x: np.ndarray, P: np.ndarray, z: float, dt: float, jerk_sigma: float
     return x, P
 
 
-def hypothesis_accels(v: float, a: float, dt: float, steps: int, settings: CausalSettings
+def hypothesis_accels(v: float, a: float, dt: float, steps: int, settings: CausalParams
                       ) -> np.ndarray:
     """``(H, steps)``: each hypothesis's acceleration over the coming steps from ``(v, a)``
     (the speed floor is applied when the trajectory is integrated)."""
@@ -124,10 +112,11 @@ class CausalPredictor(Predictor):
 
     name = "causal"
 
-    def __init__(self, settings: CausalSettings, step_length: float) -> None:
+    def __init__(self, settings: CausalParams, step_length: float, floor: float) -> None:
         self.settings = settings
+        self.floor = floor  # planner.belief_floor: a hypothesis below it is not a world
         self.dt = step_length
-        self.priors = np.asarray(settings.priors, dtype=float)
+        self.priors = np.asarray([getattr(settings.priors, h) for h in HYPOTHESES], dtype=float)
         self.tracks: dict[str, Track] = {}
         self.principal: str | None = None
 
@@ -183,7 +172,7 @@ class CausalPredictor(Predictor):
         if self.principal is None or self.principal not in self.tracks:
             return [(1.0, self._predict(scene, steps, dt, None, 0))]
         w = self.weights(self.principal)
-        keep = [h for h in range(len(HYPOTHESES)) if w[h] >= self.settings.floor]
+        keep = [h for h in range(len(HYPOTHESES)) if w[h] >= self.floor]
         if not keep:
             keep = [int(np.argmax(w))]
         total = float(sum(w[h] for h in keep))
@@ -223,4 +212,4 @@ class CausalPredictor(Predictor):
                                                zip(HYPOTHESES, w, strict=True))
 
 
-__all__ = ["HYPOTHESES", "CausalPredictor", "CausalSettings", "hypothesis_accels", "kf_step"]
+__all__ = ["HYPOTHESES", "CausalPredictor", "hypothesis_accels", "kf_step"]

@@ -3,7 +3,8 @@
 
 from __future__ import annotations
 
-from warnsim.planner.causal import CausalPredictor, CausalSettings
+from warnsim.config import CausalParams
+from warnsim.planner.causal import CausalPredictor
 from warnsim.planner.prediction import (
     ConstantAcceleration,
     ConstantVelocity,
@@ -13,13 +14,14 @@ from warnsim.planner.prediction import (
 from warnsim.scenario import Scenario
 
 
-def make_predictor(name: str, scenario: Scenario, causal: CausalSettings | None = None,
-                   step_length: float = 0.1) -> Predictor:
-    """A predictor by name; only the ``oracle`` is handed the scenario."""
+def make_predictor(name: str, scenario: Scenario, causal: CausalParams | None = None,
+                   step_length: float = 0.1, floor: float = 0.0) -> Predictor:
+    """A predictor by name; only the ``oracle`` is handed the scenario. The causal one takes
+    its section of the configuration and the planner's belief floor."""
     if name == "causal":
         if causal is None:
             raise ValueError("the causal predictor needs its settings (causal.*)")
-        return CausalPredictor(causal, step_length)
+        return CausalPredictor(causal, step_length, floor)
     if name == "oracle":
         return Oracle(scenario)
     if name == "constant_velocity":
