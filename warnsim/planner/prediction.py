@@ -188,7 +188,8 @@ class Oracle(Predictor):
         self._lat_rate = scenario.lane_width / duration if duration else 0.0
         self._encoded = {vid: oracle_kernel.encode(m) for vid, m in self._scripts.items()}
         self._cand: dict[tuple[str, ...], tuple[np.ndarray, ...]] = {}
-        self._lane_ys: dict[tuple[float, ...], np.ndarray] = {}
+        # the kernel's Road (as its plain tuple) per (lane centres, ego lane centre)
+        self._roads: dict[tuple[tuple[float, ...], float], tuple] = {}
 
     def _candidates(self, ids: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                           np.ndarray, np.ndarray]:
@@ -201,21 +202,21 @@ class Oracle(Predictor):
             return out
         runner = np.full(len(ids), -1, dtype=np.int64)
         scripts, owners = [], []
-        vtype = np.zeros((len(ids), 8))
+        vtype = np.zeros((len(ids), len(oracle_kernel.VTYPE_FIELDS)))
         for j, vid in enumerate(ids):
             if vid in self._encoded:
                 rows, to = self._encoded[vid]
                 rows = rows.copy()
                 for i, target in enumerate(to):  # trigger targets as candidate indices
                     if target is not None:
-                        rows[i, 9] = ids.index(target) if target in ids else oracle_kernel.TO_UNSEEN
+                        rows[i, oracle_kernel.M_TRIGGER_TO] = ids.index(target) \
+                            if target in ids else oracle_kernel.TO_UNSEEN
                 runner[j] = len(scripts)
                 scripts.append(rows)
                 owners.append(j)
             elif vid in self._types:
                 vt, v0 = self._types[vid]
-                vtype[j] = (vt.tau, vt.min_gap, vt.accel, vt.decel, vt.delta,
-                            vt.emergency_decel, v0, 1.0)
+                vtype[j] = oracle_kernel.vtype_row(vt, v0)
         width = max([1, *(len(r) for r in scripts)])  # a script may have no manoeuvre
         man = np.zeros((len(scripts), width, len(oracle_kernel.MAN_FIELDS)))
         for r, rows in enumerate(scripts):
@@ -229,17 +230,22 @@ class Oracle(Predictor):
         runner, man, n_man, vtype, owners = self._candidates(ids)
         front0, v0 = scene.s[idx], scene.v[idx]
         scripts = dict(scene.scripts)
-        states = np.zeros((len(owners), 4))
+        ok = oracle_kernel
+        states = np.zeros((len(owners), len(ok.STATE_FIELDS)))
         for r, j in enumerate(owners):  # each runner in the state SUMO's has now
             st = scripts.get(ids[j])
             if st is not None:
-                states[r, :3] = (st.index, float(st.running), st.began)
-            states[r, 3] = v0[j]  # commanding its current speed
-        lane_ys = self._lane_ys.get(scene.lane_ys)
-        if lane_ys is None:
-            lane_ys = self._lane_ys[scene.lane_ys] = np.array(scene.lane_ys, dtype=float)
-        return oracle_kernel.oracle_trajectories(
-            float(t), int(steps), float(dt), front0, v0, scene.y[idx], scene.length[idx],
-            scene.width[idx], runner, man, n_man, states, vtype, float(scene.ego_s),
-            float(scene.ego_v), int(self.sc.ego.lane), float(scene.ego_lane_y), lane_ys,
-            float(self._lat_rate))
+                states[r, ok.S_INDEX] = st.index
+                states[r, ok.S_RUNNING] = float(st.running)
+                states[r, ok.S_BEGAN] = st.began
+            states[r, ok.S_SPEED] = v0[j]  # commanding its current speed
+        key = (scene.lane_ys, float(scene.ego_lane_y))
+        road = self._roads.get(key)
+        if road is None:
+            road = self._roads[key] = tuple(ok.Road(
+                int(self.sc.ego.lane), float(scene.ego_lane_y),
+                np.array(scene.lane_ys, dtype=float), float(self._lat_rate)))
+        return ok.oracle_trajectories(
+            float(t), int(steps), float(dt), float(scene.ego_s), float(scene.ego_v),
+            tuple(ok.Candidates(front0, v0, scene.y[idx], scene.length[idx], scene.width[idx])),
+            tuple(ok.Scripts(runner, man, n_man, states, vtype)), road)
