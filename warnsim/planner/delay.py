@@ -28,6 +28,7 @@ are enumerated. An exhaustive search over warning sequences in the tests confirm
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -39,15 +40,126 @@ from warnsim.planner.prediction import Prediction
 from warnsim.planner.search import N_W, TreeSearch
 
 
+class DelayModel(NamedTuple):
+    """The driver model the delay-aware spine plans with (one per searcher)."""
+
+    mats: np.ndarray
+    """``(W, n, n)`` float: the transition table ``T(mode, w)`` (with the AEB pseudo-mode when
+    the take-over is the AEB: :attr:`TreeSearch.matrices`)."""
+    blind: int
+    """BLIND's mode index."""
+    brake: int
+    """What a take-over turns a pending reaction into: a fresh BRAKE's mode index, or the AEB
+    pseudo-mode's."""
+    delays: np.ndarray
+    """``(D,)`` int64: the fresh DELAY(BLIND -> .) modes."""
+    delay_after: np.ndarray
+    """``(D,)`` int64: their target modes."""
+    t_d: int
+    """The reaction delay ``T_D`` in simulation steps."""
+    every: int
+    """Simulation steps per planner step."""
+
+
+class SpineValues(NamedTuple):
+    """What the spine's nodes are worth: the blind spine's rewards, the rollouts' returns, the
+    warnings' costs, the discount (or, for a risk, the 0/-1 collision indicators with no costs
+    and ``gamma`` 1)."""
+
+    r_b: np.ndarray
+    """``(H,)`` float: the blind spine's reward per planner step (penalty included)."""
+    alive: np.ndarray
+    """``(H + 1,)`` bool: no contact before that node."""
+    g: np.ndarray
+    """``(H, n)`` float: the rollout return from each node for each mode (NaN where none)."""
+    costs: np.ndarray
+    """``(W,)`` float: each warning's cost."""
+    gamma: float
+    """The discount per planner step."""
+
+
+class Packets(NamedTuple):
+    """Delay packets on the spine: the mass of a DELAY(BLIND -> .) world that has not shown a
+    reaction yet (arrays ``(P,)``; a packet off the spine has zero mass)."""
+
+    mass: np.ndarray
+    """float: its probability mass."""
+    te: np.ndarray
+    """int64: the spine node at which it left the BLIND mass."""
+    clock: np.ndarray
+    """int64: simulation steps of blind acting left (0: just expired, reaction not yet
+    seen)."""
+    row: np.ndarray
+    """int64: the DELAY mode whose row of the transition table a warning applies to it."""
+    after: np.ndarray
+    """int64: its target mode (SAFE or BRAKE)."""
+    credit: np.ndarray
+    """float: the discounted return credited for it when it entered the spine."""
+
+
+class Unobserved(NamedTuple):
+    """The unobserved part of the belief at the root: the BLIND mass and the root's own
+    packets (as :class:`Packets`, all entered at node 0; arrays ``(P0,)``)."""
+
+    blind: float
+    """BLIND's mass."""
+    mass: np.ndarray
+    """float: each root packet's mass."""
+    clock: np.ndarray
+    """int64: its clock (simulation steps of blind acting left; 0: a just-expired target)."""
+    row: np.ndarray
+    """int64: its DELAY row mode."""
+    after: np.ndarray
+    """int64: its target mode."""
+    credit: np.ndarray
+    """float: its credited return (its rollout's, undiscounted: it starts at node 0)."""
+
+
+class Credit(NamedTuple):
+    """What :func:`_credit` reads besides the packets, and only that: the helpers of the
+    innermost loops take no array they do not read (a call that is not inlined copies every
+    array of a named tuple argument)."""
+
+    r_b: np.ndarray
+    """``(H,)`` float: :attr:`SpineValues.r_b`."""
+    cum_b: np.ndarray
+    """``(H + 1,)`` float: the blind spine's discounted reward before each node."""
+    g: np.ndarray
+    """``(H, n)`` float: :attr:`SpineValues.g`."""
+    mats: np.ndarray
+    """``(W, n, n)`` float: :attr:`DelayModel.mats`."""
+    costs: np.ndarray
+    """``(W,)`` float: :attr:`SpineValues.costs`."""
+    gamma: float
+    """:attr:`SpineValues.gamma`."""
+    blind: int
+    """:attr:`DelayModel.blind`."""
+    brake: int
+    """:attr:`DelayModel.brake`."""
+
+
+@njit
+def _credit_of(spine: SpineValues, model: DelayModel) -> Credit:
+    """The :class:`Credit` of a spine (its discounted blind rewards summed)."""
+    r_b, gamma = spine.r_b, spine.gamma
+    horizon = r_b.shape[0]
+    cum_b = np.zeros(horizon + 1)
+    for t in range(horizon):
+        cum_b[t + 1] = cum_b[t] + gamma**t * r_b[t]
+    return Credit(r_b, cum_b, spine.g, model.mats, spine.costs, gamma, model.blind,
+                  model.brake)
+
+
 @njit(helper=True)
-def _credit(t: int, w: int, q: float, pk_mass: np.ndarray, pk_te: np.ndarray,
-            pk_clock: np.ndarray, pk_row: np.ndarray, pk_after: np.ndarray,
-            pk_credit: np.ndarray, r_b: np.ndarray, cum_b: np.ndarray, g: np.ndarray,
-            mats: np.ndarray, blind: int, brake: int, costs: np.ndarray, gamma: float) -> float:
-    """Everything credited at spine node ``t`` under warning ``w`` (absolute discounting):
-    the warning's cost in every unobserved world, the BLIND mass's split, and what the
-    warning does to each packet still on the spine (``pk_clock`` > 0: pending, = 0: just
-    expired; packets off the spine have zero mass)."""
+def _credit(t: int, w: int, q: float, pk: Packets, cr: Credit) -> float:
+    """Everything credited at spine node ``t`` under warning ``w`` (absolute discounting),
+    ``q`` the BLIND mass there: the warning's cost in every unobserved world, the BLIND
+    mass's split, and what the warning does to each packet still on the spine (``pk.clock``
+    > 0: pending, = 0: just expired; packets off the spine have zero mass)."""
+    mats, blind, brake = cr.mats, cr.blind, cr.brake
+    r_b, cum_b, g, costs, gamma = cr.r_b, cr.cum_b, cr.g, cr.costs, cr.gamma
+    pk_mass, pk_te, pk_clock, pk_row, pk_after, pk_credit = pk.mass, pk.te, pk.clock, \
+        pk.row, pk.after, pk.credit
     disc = gamma**t
     total_mass = q
     for p in range(pk_mass.shape[0]):
@@ -78,8 +190,9 @@ def _credit(t: int, w: int, q: float, pk_mass: np.ndarray, pk_te: np.ndarray,
 @njit(helper=True)
 def _pass_on(w: int, pk_mass: np.ndarray, pk_clock: np.ndarray, pk_row: np.ndarray,
              mats: np.ndarray, every: int) -> None:
-    """Packets one planner step later: pending ones keep what ``w`` left unchanged, clocks
-    run, and packets whose reaction has been seen leave the spine."""
+    """Packets one planner step later (their :class:`Packets` arrays ``mass``, ``clock``,
+    ``row``): pending ones keep what ``w`` left unchanged, clocks run, and packets whose
+    reaction has been seen leave the spine."""
     for p in range(pk_mass.shape[0]):
         if pk_mass[p] == 0.0:
             continue
@@ -93,29 +206,33 @@ def _pass_on(w: int, pk_mass: np.ndarray, pk_clock: np.ndarray, pk_row: np.ndarr
 
 
 @njit(helper=True)
-def _head(seq: np.ndarray, first: int, r_b: np.ndarray, alive: np.ndarray, g: np.ndarray,
-          cum_b: np.ndarray, mats: np.ndarray, blind: int, brake: int, delays: np.ndarray,
-          delay_after: np.ndarray, t_d: int, every: int, costs: np.ndarray, gamma: float,
-          q0: float, root_mass: np.ndarray, root_clock: np.ndarray, root_row: np.ndarray,
-          root_after: np.ndarray, root_credit: np.ndarray, mass: np.ndarray, te_a: np.ndarray,
-          clock: np.ndarray, row: np.ndarray, after: np.ndarray, credit: np.ndarray,
-          qs: np.ndarray, base: float) -> tuple[float, bool]:
-    """``base`` plus what the spine credits over its first ``first`` nodes under the
-    warnings ``seq``, with the actual masses (``base``: the root's packets' own credit);
-    ``qs[t]`` is the BLIND mass at node ``t``. Returns (that total, whether the spine's
-    contact ended it)."""
+def _head(seq: np.ndarray, first: int, cr: Credit, alive: np.ndarray, model: DelayModel,
+          root: Unobserved, work: Packets, qs: np.ndarray) -> tuple[float, bool]:
+    """The root's packets' own credit plus what the spine credits over its first ``first``
+    nodes under the warnings ``seq``, with the actual masses; ``work`` holds the packets
+    (the root's, then one per fresh delay and node: ``len(root.mass) + first * D`` of them),
+    ``qs[t]`` is set to the BLIND mass at node ``t``; ``alive``: :attr:`SpineValues.alive`.
+    Returns (that total, whether the spine's contact ended it)."""
+    mats, blind, delays, delay_after = model.mats, model.blind, model.delays, \
+        model.delay_after
+    t_d, every = model.t_d, model.every
+    g, gamma = cr.g, cr.gamma
+    mass, te_a, clock, row, after, credit = work.mass, work.te, work.clock, work.row, \
+        work.after, work.credit
     n_d = delays.shape[0]
-    n_root = root_mass.shape[0]
+    n_root = root.mass.shape[0]
+    total = 0.0
+    for p in range(n_root):
+        total += root.mass[p] * root.credit[p]
     mass[:] = 0.0
     for p in range(n_root):
-        mass[p] = root_mass[p]
+        mass[p] = root.mass[p]
         te_a[p] = 0
-        clock[p] = root_clock[p]
-        row[p] = root_row[p]
-        after[p] = root_after[p]
-        credit[p] = root_credit[p]
-    q = q0
-    total = base
+        clock[p] = root.clock[p]
+        row[p] = root.row[p]
+        after[p] = root.after[p]
+        credit[p] = root.credit[p]
+    q = root.blind
     ended = False
     for t in range(first):
         qs[t] = q
@@ -123,8 +240,7 @@ def _head(seq: np.ndarray, first: int, r_b: np.ndarray, alive: np.ndarray, g: np
             ended = True
             break
         w = seq[t]
-        total += _credit(t, w, q, mass, te_a, clock, row, after, credit, r_b, cum_b, g,
-                         mats, blind, brake, costs, gamma)
+        total += _credit(t, w, q, work, cr)
         _pass_on(w, mass, clock, row, mats, every)
         for d in range(n_d):
             p = n_root + t * n_d + d
@@ -142,55 +258,47 @@ def _head(seq: np.ndarray, first: int, r_b: np.ndarray, alive: np.ndarray, g: np
 
 
 @njit
-def sequence_value(seq: np.ndarray, r_b: np.ndarray, alive: np.ndarray, g: np.ndarray,
-                   mats: np.ndarray, blind: int, brake: int, delays: np.ndarray,
-                   delay_after: np.ndarray, t_d: int, every: int, costs: np.ndarray,
-                   gamma: float, q0: float, root_mass: np.ndarray, root_clock: np.ndarray,
-                   root_row: np.ndarray, root_after: np.ndarray, root_credit: np.ndarray
-                   ) -> float:
+def _packets(n: int) -> Packets:
+    """``n`` empty packets (zero mass: off the spine)."""
+    return Packets(np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64),
+                   np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros(n))
+
+
+@njit
+def _sequence_value(seq: np.ndarray, spine: SpineValues, model: DelayModel, root: Unobserved
+                    ) -> float:
     """The delay-aware spine's value of one whole warning sequence ``seq`` ``(H,)`` (what
-    :func:`delay_dp` maximises): with 0/-1 collision indicators for the rewards and returns,
+    :func:`_delay_dp` maximises): with 0/-1 collision indicators for the rewards and returns,
     no costs and ``gamma`` 1, minus the collision probability it carries (mass-weighted)."""
-    horizon = r_b.shape[0]
-    cum_b = np.zeros(horizon + 1)
-    for t in range(horizon):
-        cum_b[t + 1] = cum_b[t] + gamma**t * r_b[t]
-    n_all = root_mass.shape[0] + horizon * delays.shape[0]
-    base = 0.0
-    for p in range(root_mass.shape[0]):
-        base += root_mass[p] * root_credit[p]
-    total, _ = _head(seq, horizon, r_b, alive, g, cum_b, mats, blind, brake, delays,
-                     delay_after, t_d, every, costs, gamma, q0, root_mass, root_clock,
-                     root_row, root_after, root_credit, np.zeros(n_all),
-                     np.zeros(n_all, dtype=np.int64), np.zeros(n_all, dtype=np.int64),
-                     np.zeros(n_all, dtype=np.int64), np.zeros(n_all, dtype=np.int64),
-                     np.zeros(n_all), np.zeros(horizon + 1), base)
+    horizon = spine.r_b.shape[0]
+    n_all = root.mass.shape[0] + horizon * model.delays.shape[0]
+    total, _ = _head(seq, horizon, _credit_of(spine, model), spine.alive, model, root,
+                     _packets(n_all), np.zeros(horizon + 1))
     return total
 
 
 @njit
-def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray, blind: int,
-             brake: int, delays: np.ndarray, delay_after: np.ndarray, t_d: int, every: int,
-             costs: np.ndarray, gamma: float, q0: float, root_mass: np.ndarray,
-             root_clock: np.ndarray, root_row: np.ndarray, root_after: np.ndarray,
-             root_credit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _delay_dp(spine: SpineValues, model: DelayModel, root: Unobserved
+              ) -> tuple[np.ndarray, np.ndarray]:
     """Q of every first warning on the delay-aware spine (see the module doc), and for each
     first warning the optimal warning sequence that achieves it ``(W, H)`` (-1 after the
     spine's contact, where no further warning matters).
 
-    ``r_b`` ``(H,)``: the blind spine's reward per planner step (penalty included),
-    ``alive`` ``(H + 1,)``: no contact before that node; ``g`` ``(H, n)``: rollout returns
-    from each node for each mode; ``delays``: the fresh DELAY(BLIND -> .) modes, with
-    ``delay_after`` their target modes; the root's own packets come with their masses,
-    clocks (steps of blind acting left), DELAY row mode, target and credited return.
+    ``spine``: the blind spine's rewards, the rollouts' returns from each node for each mode,
+    the costs and the discount; ``model``: the transition table, the fresh DELAY(BLIND -> .)
+    modes and their targets; ``root``: the BLIND mass and the root's own packets with their
+    masses, clocks (steps of blind acting left), DELAY row mode, target and credited return.
     """
+    r_b, alive, g, costs, gamma = spine.r_b, spine.alive, spine.g, spine.costs, spine.gamma
+    mats, blind, delays, delay_after = model.mats, model.blind, model.delays, \
+        model.delay_after
+    t_d, every = model.t_d, model.every
+    root_mass, root_clock = root.mass, root.clock
     horizon = r_b.shape[0]
     n_w = costs.shape[0]
     n_d = delays.shape[0]
     lag = t_d // every
-    cum_b = np.zeros(horizon + 1)
-    for t in range(horizon):
-        cum_b[t + 1] = cum_b[t] + gamma**t * r_b[t]
+    cr = _credit_of(spine, model)
     root_last = -1
     for p in range(root_mass.shape[0]):
         if root_mass[p] > 0.0:
@@ -208,6 +316,7 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
     pk_after = np.zeros(n_pk, dtype=np.int64)
     pk_credit = np.zeros(n_pk)
     hist = np.zeros(max(lag, 1), dtype=np.int64)
+    pk = Packets(pk_mass, pk_te, pk_clock, pk_row, pk_after, pk_credit)
     for t in range(horizon - 1, first - 1, -1):
         for s in range(n_states):
             if not alive[t]:
@@ -235,8 +344,7 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
             scale_hist = mats[hist[0], blind, blind] if lag > 0 else 1.0
             best = -math.inf
             for w in range(n_w):
-                v = _credit(t, w, rho, pk_mass, pk_te, pk_clock, pk_row, pk_after, pk_credit,
-                            r_b, cum_b, g, mats, blind, brake, costs, gamma)
+                v = _credit(t, w, rho, pk, cr)
                 if t + 1 < horizon and alive[t + 1]:
                     nxt = 0
                     for i in range(1, lag):
@@ -253,15 +361,7 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
     q_first = np.full(n_w, -math.inf)
     n_root = root_mass.shape[0]
     n_all = n_root + first * n_d
-    mass = np.zeros(n_all)
-    te_a = np.zeros(n_all, dtype=np.int64)
-    clock = np.zeros(n_all, dtype=np.int64)
-    row = np.zeros(n_all, dtype=np.int64)
-    after = np.zeros(n_all, dtype=np.int64)
-    credit = np.zeros(n_all)
-    base = 0.0
-    for p in range(n_root):
-        base += root_mass[p] * root_credit[p]
+    work = _packets(n_all)
     seq = np.zeros(first, dtype=np.int64)
     qs = np.zeros(first + 1)
     best_seq = np.full((n_w, first), -1, dtype=np.int64)
@@ -271,10 +371,7 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
         for i in range(first - 1, -1, -1):
             seq[i] = c % n_w
             c //= n_w
-        total, ended = _head(seq, first, r_b, alive, g, cum_b, mats, blind, brake, delays,
-                             delay_after, t_d, every, costs, gamma, q0, root_mass, root_clock,
-                             root_row, root_after, root_credit, mass, te_a, clock, row, after,
-                             credit, qs, base)
+        total, ended = _head(seq, first, cr, alive, model, root, work, qs)
         tail = -1
         if not ended and first < horizon and alive[first]:
             s = 0
@@ -301,6 +398,24 @@ def delay_dp(r_b: np.ndarray, alive: np.ndarray, g: np.ndarray, mats: np.ndarray
             s = nxt * n_w + w if lag > 0 else 0
             t += 1
     return q_first, plans
+
+
+# The entries from Python take the named tuples as the plain tuples of their fields
+# (``tuple(nt)``; as warnsim.planner.kernel's entries do, for the dispatcher's sake).
+
+
+@njit
+def delay_dp(spine: tuple, model: tuple, root: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_delay_dp`; ``spine``, ``model``, ``root``: the fields of a
+    :class:`SpineValues`, a :class:`DelayModel`, an :class:`Unobserved`."""
+    return _delay_dp(SpineValues(*spine), DelayModel(*model), Unobserved(*root))
+
+
+@njit
+def sequence_value(seq: np.ndarray, spine: tuple, model: tuple, root: tuple) -> float:
+    """:func:`_sequence_value`; ``spine``, ``model``, ``root``: the fields of a
+    :class:`SpineValues`, a :class:`DelayModel`, an :class:`Unobserved`."""
+    return _sequence_value(seq, SpineValues(*spine), DelayModel(*model), Unobserved(*root))
 
 
 NO_TAKEOVER = 1e200
@@ -356,6 +471,9 @@ class DelayAwareSearch:
             n = K - t * search.every
             sched[b, :n] = search.schedules[j, :n]
         self._roll_sched = sched
+        self.model = DelayModel(mats, self.blind, self.takeover_target, self.delays,
+                                self.delay_after, space.T_D_steps, search.every)
+        self._model = tuple(self.model)  # as delay_dp takes it
 
     def q_values(self, x0: float, v0: float, pred: Prediction, belief: np.ndarray,
                  just_expired: np.ndarray, floor: float, a0: float = 0.0
@@ -425,34 +543,31 @@ class DelayAwareSearch:
                 clocks.append(0)
                 rows.append(self.delays[0] if len(self.delays) else i)
                 afters.append(i)
-        credit = returns[n_grid:].astype(float)
-        root = (masses.astype(float), np.array(clocks, dtype=np.int64),
-                np.array(rows, dtype=np.int64), np.array(afters, dtype=np.int64))
-        q, plans = delay_dp(r_b, alive, g, s.matrices, self.blind, self.takeover_target,
-                            self.delays, self.delay_after, sp.T_D_steps, s.every, s.costs,
-                            s.gamma, q0, *root, credit)
+        root = Unobserved(q0, masses.astype(float), np.array(clocks, dtype=np.int64),
+                          np.array(rows, dtype=np.int64), np.array(afters, dtype=np.int64),
+                          returns[n_grid:].astype(float))
+        spine = SpineValues(r_b, alive, g, s.costs, s.gamma)
+        q, plans = delay_dp(tuple(spine), self._model, tuple(root))
         if not with_risk:
             return q, total, plans, np.zeros(N_W), plans
         # the best plans without a later take-over, then each one's collision probability:
         # the same spine with 0/-1 collision indicators
         no_takeover = s.costs.copy()
         no_takeover[-1] = -NO_TAKEOVER
-        _, warn_plans = delay_dp(r_b, alive, g, s.matrices, self.blind, self.takeover_target,
-                                 self.delays, self.delay_after, sp.T_D_steps, s.every,
-                                 no_takeover, s.gamma, q0, *root, credit)
+        _, warn_plans = delay_dp(tuple(spine._replace(costs=no_takeover)), self._model,
+                                 tuple(root))
         hit_b = np.zeros(H)
         if c >= 0:
             hit_b[c // s.every] = -1.0
         hit_g = np.where(np.isnan(g), np.nan, 0.0)
         hit_g[:, self._grid_modes] = -(roll_coll[:n_grid] >= 0).reshape(
             H, len(self._grid_modes)).astype(float)
-        hit_root = -(roll_coll[n_grid:] >= 0).astype(float)
-        zero = np.zeros(N_W)
-        risk = np.array([-sequence_value(warn_plans[w], hit_b, alive, hit_g, s.matrices,
-                                         self.blind, self.takeover_target, self.delays,
-                                         self.delay_after, sp.T_D_steps, s.every, zero, 1.0,
-                                         q0, *root, hit_root) for w in range(N_W)])
+        hits = tuple(SpineValues(hit_b, alive, hit_g, np.zeros(N_W), 1.0))
+        hit_root = tuple(root._replace(credit=-(roll_coll[n_grid:] >= 0).astype(float)))
+        risk = np.array([-sequence_value(warn_plans[w], hits, self._model, hit_root)
+                         for w in range(N_W)])
         return q, total, plans, risk, warn_plans
 
 
-__all__ = ["DelayAwareSearch", "check_delay_lag", "delay_dp", "sequence_value"]
+__all__ = ["DelayAwareSearch", "DelayModel", "Packets", "SpineValues", "Unobserved",
+           "check_delay_lag", "delay_dp", "sequence_value"]
