@@ -3,6 +3,10 @@
 Set ``WARNSIM_NO_JIT=1`` to run the very same kernels as plain Python (slow, for debugging
 and for checking that compilation changes nothing). Compiled kernels are cached on disk
 (``cache=True``), so worker processes of a sweep load them instead of compiling again.
+
+Every function decorated with :func:`njit` is recorded in :data:`COMPILED` (compiled or
+not), so that a test can hold every compiled boundary to its interface rules
+(``tests/test_kernel_interfaces.py``).
 """
 
 from __future__ import annotations
@@ -18,6 +22,10 @@ except ImportError:  # pragma: no cover
 
 JIT_ENABLED = _numba is not None and os.environ.get("WARNSIM_NO_JIT", "") != "1"
 
+COMPILED: dict[str, Callable[..., Any]] = {}
+"""Every :func:`njit` function by ``module.qualname``: its plain Python function (the
+dispatcher's ``py_func`` when compiled), whose signature is the compiled one's."""
+
 
 def njit(fn: Callable[..., Any] | None = None, *, helper: bool = False) -> Any:
     """``numba.njit(cache=True)`` when available and enabled, else the function itself.
@@ -29,6 +37,7 @@ def njit(fn: Callable[..., Any] | None = None, *, helper: bool = False) -> Any:
     65 ns with them, 16 ns without). A helper must not create arrays (numba refuses to
     compile one that does). No floating-point result changes."""
     def wrap(f: Callable[..., Any]) -> Callable[..., Any]:
+        COMPILED[f"{f.__module__}.{f.__qualname__}"] = f
         if JIT_ENABLED:
             return _numba.njit(cache=True, _nrt=not helper)(f)  # type: ignore[union-attr]
         return f
