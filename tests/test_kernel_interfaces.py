@@ -18,11 +18,11 @@ from types import ModuleType
 from typing import Any
 
 import pytest
-from warnsim.scenario_spec import VehicleType
 
 import warnsim
 from warnsim import _jit, aeb, modes
 from warnsim.planner import delay, kernel, oracle_kernel
+from warnsim.scenario.spec import VehicleType
 from warnsim.script import ScriptState
 
 ROOT = Path(__file__).resolve().parents[1]
