@@ -118,7 +118,8 @@ class Unobserved(NamedTuple):
 class Credit(NamedTuple):
     """What :func:`_credit` reads besides the packets, and only that: the helpers of the
     innermost loops take no array they do not read (a call that is not inlined copies every
-    array of a named tuple argument)."""
+    array of a named tuple argument; measured: one array more here made the dynamic program
+    about 15 % slower)."""
 
     r_b: np.ndarray
     """``(H,)`` float: :attr:`SpineValues.r_b`."""
@@ -206,24 +207,25 @@ def _pass_on(w: int, pk_mass: np.ndarray, pk_clock: np.ndarray, pk_row: np.ndarr
 
 
 @njit(helper=True)
-def _head(seq: np.ndarray, first: int, cr: Credit, alive: np.ndarray, model: DelayModel,
-          root: Unobserved, work: Packets, qs: np.ndarray) -> tuple[float, bool]:
-    """The root's packets' own credit plus what the spine credits over its first ``first``
-    nodes under the warnings ``seq``, with the actual masses; ``work`` holds the packets
-    (the root's, then one per fresh delay and node: ``len(root.mass) + first * D`` of them),
-    ``qs[t]`` is set to the BLIND mass at node ``t``; ``alive``: :attr:`SpineValues.alive`.
-    Returns (that total, whether the spine's contact ended it)."""
+def _head(seq: np.ndarray, cr: Credit, alive: np.ndarray, model: DelayModel,
+          root: Unobserved, work: Packets, qs: np.ndarray, base: float) -> tuple[float, bool]:
+    """``base`` (the root's packets' own credit: summed once by the caller, not here in
+    every one of the ``W ** first`` sequences the dynamic program enumerates -- measured 14 %
+    of it) plus what the spine credits over its first ``first = len(seq)`` nodes under the
+    warnings ``seq``, with the actual masses; ``alive``: :attr:`SpineValues.alive`; ``work``
+    holds the packets (the root's, then one per fresh delay and node: ``len(root.mass) +
+    first * D`` of them), ``qs[t]`` is set to the BLIND mass at node ``t``. Returns (that
+    total, whether the spine's contact ended it)."""
     mats, blind, delays, delay_after = model.mats, model.blind, model.delays, \
         model.delay_after
     t_d, every = model.t_d, model.every
     g, gamma = cr.g, cr.gamma
+    first = seq.shape[0]
     mass, te_a, clock, row, after, credit = work.mass, work.te, work.clock, work.row, \
         work.after, work.credit
     n_d = delays.shape[0]
     n_root = root.mass.shape[0]
-    total = 0.0
-    for p in range(n_root):
-        total += root.mass[p] * root.credit[p]
+    total = base
     mass[:] = 0.0
     for p in range(n_root):
         mass[p] = root.mass[p]
@@ -265,30 +267,41 @@ def _packets(n: int) -> Packets:
 
 
 @njit
-def _sequence_value(seq: np.ndarray, spine: SpineValues, model: DelayModel, root: Unobserved
-                    ) -> float:
+def sequence_value(seq: np.ndarray, spine_fields: tuple, model_fields: tuple,
+                   root_fields: tuple) -> float:
     """The delay-aware spine's value of one whole warning sequence ``seq`` ``(H,)`` (what
-    :func:`_delay_dp` maximises): with 0/-1 collision indicators for the rewards and returns,
-    no costs and ``gamma`` 1, minus the collision probability it carries (mass-weighted)."""
+    :func:`delay_dp` maximises): with 0/-1 collision indicators for the rewards and returns,
+    no costs and ``gamma`` 1, minus the collision probability it carries (mass-weighted).
+    The other arguments as :func:`delay_dp`'s."""
+    spine, model, root = SpineValues(*spine_fields), DelayModel(*model_fields), \
+        Unobserved(*root_fields)
     horizon = spine.r_b.shape[0]
     n_all = root.mass.shape[0] + horizon * model.delays.shape[0]
-    total, _ = _head(seq, horizon, _credit_of(spine, model), spine.alive, model, root,
-                     _packets(n_all), np.zeros(horizon + 1))
+    base = 0.0
+    for p in range(root.mass.shape[0]):
+        base += root.mass[p] * root.credit[p]
+    total, _ = _head(seq, _credit_of(spine, model), spine.alive, model, root, _packets(n_all),
+                     np.zeros(horizon + 1), base)
     return total
 
 
 @njit
-def _delay_dp(spine: SpineValues, model: DelayModel, root: Unobserved
-              ) -> tuple[np.ndarray, np.ndarray]:
+def delay_dp(spine_fields: tuple, model_fields: tuple, root_fields: tuple
+             ) -> tuple[np.ndarray, np.ndarray]:
     """Q of every first warning on the delay-aware spine (see the module doc), and for each
     first warning the optimal warning sequence that achieves it ``(W, H)`` (-1 after the
     spine's contact, where no further warning matters).
 
-    ``spine``: the blind spine's rewards, the rollouts' returns from each node for each mode,
-    the costs and the discount; ``model``: the transition table, the fresh DELAY(BLIND -> .)
-    modes and their targets; ``root``: the BLIND mass and the root's own packets with their
-    masses, clocks (steps of blind acting left), DELAY row mode, target and credited return.
+    ``spine_fields``: a :class:`SpineValues` (the blind spine's rewards, the rollouts'
+    returns from each node for each mode, the costs and the discount); ``model_fields``: a
+    :class:`DelayModel` (the transition table, the fresh DELAY(BLIND -> .) modes and their
+    targets); ``root_fields``: an :class:`Unobserved` (the BLIND mass and the root's own
+    packets with their masses, clocks (steps of blind acting left), DELAY row mode, target and
+    credited return); each as the plain tuple of its fields, named again here (the
+    dispatcher's sake, as in :mod:`warnsim.planner.kernel`).
     """
+    spine, model, root = SpineValues(*spine_fields), DelayModel(*model_fields), \
+        Unobserved(*root_fields)
     r_b, alive, g, costs, gamma = spine.r_b, spine.alive, spine.g, spine.costs, spine.gamma
     mats, blind, delays, delay_after = model.mats, model.blind, model.delays, \
         model.delay_after
@@ -361,9 +374,12 @@ def _delay_dp(spine: SpineValues, model: DelayModel, root: Unobserved
     q_first = np.full(n_w, -math.inf)
     n_root = root_mass.shape[0]
     n_all = n_root + first * n_d
-    work = _packets(n_all)
+    base = 0.0
+    for p in range(n_root):
+        base += root_mass[p] * root.credit[p]
     seq = np.zeros(first, dtype=np.int64)
     qs = np.zeros(first + 1)
+    work = _packets(n_all)
     best_seq = np.full((n_w, first), -1, dtype=np.int64)
     best_tail = np.full(n_w, -1, dtype=np.int64)  # the tail's state after the head, or -1
     for code in range(n_w**first):
@@ -371,7 +387,7 @@ def _delay_dp(spine: SpineValues, model: DelayModel, root: Unobserved
         for i in range(first - 1, -1, -1):
             seq[i] = c % n_w
             c //= n_w
-        total, ended = _head(seq, first, cr, alive, model, root, work, qs)
+        total, ended = _head(seq, cr, alive, model, root, work, qs, base)
         tail = -1
         if not ended and first < horizon and alive[first]:
             s = 0
@@ -398,24 +414,6 @@ def _delay_dp(spine: SpineValues, model: DelayModel, root: Unobserved
             s = nxt * n_w + w if lag > 0 else 0
             t += 1
     return q_first, plans
-
-
-# The entries from Python take the named tuples as the plain tuples of their fields
-# (``tuple(nt)``; as warnsim.planner.kernel's entries do, for the dispatcher's sake).
-
-
-@njit
-def delay_dp(spine: tuple, model: tuple, root: tuple) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_delay_dp`; ``spine``, ``model``, ``root``: the fields of a
-    :class:`SpineValues`, a :class:`DelayModel`, an :class:`Unobserved`."""
-    return _delay_dp(SpineValues(*spine), DelayModel(*model), Unobserved(*root))
-
-
-@njit
-def sequence_value(seq: np.ndarray, spine: tuple, model: tuple, root: tuple) -> float:
-    """:func:`_sequence_value`; ``spine``, ``model``, ``root``: the fields of a
-    :class:`SpineValues`, a :class:`DelayModel`, an :class:`Unobserved`."""
-    return _sequence_value(seq, SpineValues(*spine), DelayModel(*model), Unobserved(*root))
 
 
 NO_TAKEOVER = 1e200

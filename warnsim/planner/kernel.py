@@ -382,19 +382,6 @@ def _back_propagate(spine_rew: np.ndarray, spine_coll: np.ndarray, roll_coll: np
     return q_root, seq, risk_root, warn_seq
 
 
-@njit
-def _search_tree(x0: float, v0: float, a0: float, tree: Branches, outcomes: Outcomes,
-                 pred: Predicted, params: np.ndarray, settings: SearchSettings
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """A decision's whole tree: :func:`_simulate_tree`, :func:`rollout_returns` and
-    :func:`_back_propagate`."""
-    spine_rew, spine_coll, roll_rew, roll_coll = _simulate_tree(x0, v0, a0, tree, pred, params,
-                                                                settings)
-    returns = rollout_returns(roll_rew, roll_coll, tree.roll_step, settings.every,
-                              settings.gamma, settings.penalty)
-    return _back_propagate(spine_rew, spine_coll, roll_coll, returns, tree, outcomes, settings)
-
-
 # The entries from Python. They take each named tuple as the plain tuple of its fields
 # (``tuple(nt)``) and name it again inside: numba's dispatcher types a namedtuple argument on
 # every call by encoding its class name and each field name (about 0.5 us a named tuple here,
@@ -402,26 +389,31 @@ def _search_tree(x0: float, v0: float, a0: float, tree: Branches, outcomes: Outc
 
 
 @njit
-def simulate_tree(x0: float, v0: float, a0: float, tree: tuple, pred: tuple,
-                  params: np.ndarray, settings: tuple
+def simulate_tree(x0: float, v0: float, a0: float, tree_fields: tuple, pred_fields: tuple,
+                  params: np.ndarray, settings_fields: tuple
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Rewards per planner step and first contact step of every spine and rollout
-    (:func:`_simulate_tree`); ``tree``, ``pred``, ``settings``: the fields of a
-    :class:`Branches`, a :class:`Predicted`, a :class:`SearchSettings`."""
-    return _simulate_tree(x0, v0, a0, Branches(*tree), Predicted(*pred), params,
-                          SearchSettings(*settings))
+    (:func:`_simulate_tree`); ``tree_fields``, ``pred_fields``, ``settings_fields``: the
+    fields of a :class:`Branches`, a :class:`Predicted`, a :class:`SearchSettings`."""
+    return _simulate_tree(x0, v0, a0, Branches(*tree_fields), Predicted(*pred_fields), params,
+                          SearchSettings(*settings_fields))
 
 
 @njit
-def search_tree(x0: float, v0: float, a0: float, tree: tuple, outcomes: tuple, pred: tuple,
-                params: np.ndarray, settings: tuple
+def search_tree(x0: float, v0: float, a0: float, tree_fields: tuple, outcomes_fields: tuple,
+                pred_fields: tuple, params: np.ndarray, settings_fields: tuple
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """A decision's whole tree in one call: :func:`_simulate_tree`, :func:`rollout_returns`
     and :func:`_back_propagate`; returns ``Q`` ``(R, W)``, the spines' warning sequences, the
-    risk ``(R, W)`` and the warnings-only sequences it follows. ``tree``, ``outcomes``,
-    ``pred``, ``settings``: the fields of a :class:`Branches`, an :class:`Outcomes`, a
-    :class:`Predicted`, a :class:`SearchSettings`; the ego starts at front ``x0`` (m), speed
-    ``v0`` (m/s) with ``a0`` (m/s^2) applied over the last step; ``params`` ``(R, P)``: each
-    spine's parameter row."""
-    return _search_tree(x0, v0, a0, Branches(*tree), Outcomes(*outcomes), Predicted(*pred),
-                        params, SearchSettings(*settings))
+    risk ``(R, W)`` and the warnings-only sequences it follows. ``tree_fields``,
+    ``outcomes_fields``, ``pred_fields``, ``settings_fields``: the fields of a
+    :class:`Branches`, an :class:`Outcomes`, a :class:`Predicted`, a :class:`SearchSettings`;
+    the ego starts at front ``x0`` (m), speed ``v0`` (m/s) with ``a0`` (m/s^2) applied over
+    the last step; ``params`` ``(R, P)``: each spine's parameter row."""
+    tree, settings = Branches(*tree_fields), SearchSettings(*settings_fields)
+    spine_rew, spine_coll, roll_rew, roll_coll = _simulate_tree(
+        x0, v0, a0, tree, Predicted(*pred_fields), params, settings)
+    returns = rollout_returns(roll_rew, roll_coll, tree.roll_step, settings.every,
+                              settings.gamma, settings.penalty)
+    return _back_propagate(spine_rew, spine_coll, roll_coll, returns, tree,
+                           Outcomes(*outcomes_fields), settings)

@@ -262,12 +262,19 @@ def _lane_y(lane: int, road: Road) -> float:
 
 
 @njit
-def _oracle_trajectories(t: float, steps: int, dt: float, ego_s: float, ego_v: float,
-                         cand: Candidates, scripts: Scripts, road: Road
-                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def oracle_trajectories(t: float, steps: int, dt: float, ego_s: float, ego_v: float,
+                        cand_fields: tuple, scripts_fields: tuple, road_fields: tuple
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Front bumpers, speeds and lateral positions ``(steps + 1, n)`` of the candidates over
     ``steps`` steps of ``dt`` (s) from time ``t`` (s), the ego at front ``ego_s`` (m) and
-    speed ``ego_v`` (m/s) now; the runners' states are copied, not changed."""
+    speed ``ego_v`` (m/s) now; the runners' states are copied, not changed.
+
+    ``cand_fields``, ``scripts_fields``, ``road_fields``: the fields of a :class:`Candidates`,
+    a :class:`Scripts`, a :class:`Road`, as plain tuples, named again here: numba's
+    dispatcher types a namedtuple argument on every call by encoding its class and field
+    names (about 0.5 us each here), a plain tuple by its items alone."""
+    cand, scripts, road = Candidates(*cand_fields), Scripts(*scripts_fields), \
+        Road(*road_fields)
     runner, man, n_man, vtype = scripts.runner, scripts.man, scripts.n_man, scripts.vtype
     length, width = cand.length, cand.width
     ego_lane = road.ego_lane
@@ -331,19 +338,6 @@ def _oracle_trajectories(t: float, steps: int, dt: float, ego_s: float, ego_v: f
                 v[k + 1, j] = _max(0.0, v[k, j] + acc * dt)
             front[k + 1, j] = front[k, j] + 0.5 * (v[k, j] + v[k + 1, j]) * dt
     return front, v, y
-
-
-@njit
-def oracle_trajectories(t: float, steps: int, dt: float, ego_s: float, ego_v: float,
-                        cand: tuple, scripts: tuple, road: tuple
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Front bumpers, speeds and lateral positions ``(steps + 1, n)`` of the candidates
-    (:func:`_oracle_trajectories`); ``cand``, ``scripts``, ``road``: the fields of a
-    :class:`Candidates`, a :class:`Scripts`, a :class:`Road` as plain tuples (numba's
-    dispatcher types a namedtuple argument on every call by encoding its class and field
-    names, a plain tuple by its items alone)."""
-    return _oracle_trajectories(t, steps, dt, ego_s, ego_v, Candidates(*cand),
-                                Scripts(*scripts), Road(*road))
 
 
 def vtype_row(vtype: object, desired_speed: float) -> tuple[float, ...]:

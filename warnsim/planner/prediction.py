@@ -245,7 +245,9 @@ class Oracle(Predictor):
             road = self._roads[key] = tuple(ok.Road(
                 int(self.sc.ego.lane), float(scene.ego_lane_y),
                 np.array(scene.lane_ys, dtype=float), float(self._lat_rate)))
-        return ok.oracle_trajectories(
-            float(t), int(steps), float(dt), float(scene.ego_s), float(scene.ego_v),
-            tuple(ok.Candidates(front0, v0, scene.y[idx], scene.length[idx], scene.width[idx])),
-            tuple(ok.Scripts(runner, man, n_man, states, vtype)), road)
+        # the fields of an oracle_kernel.Candidates and a Scripts, as plain tuples: the kernel
+        # names them (building the named tuples here only to unpack them costs 0.3 us each)
+        cand = (front0, v0, scene.y[idx], scene.length[idx], scene.width[idx])
+        return ok.oracle_trajectories(float(t), int(steps), float(dt), float(scene.ego_s),
+                                      float(scene.ego_v), cand,
+                                      (runner, man, n_man, states, vtype), road)
