@@ -70,8 +70,8 @@ class ReferenceOracle(Oracle):
                     if vt is None:  # not a background vehicle of this scenario: keep speed
                         acc = 0.0
                     else:
-                        acc = idm_scalar(v[k, j], v_lead, gap, v0, vt.tau, vt.min_gap,
-                                         vt.accel, vt.decel, vt.delta)
+                        acc = idm_scalar(v[k, j], v_lead, gap, (v0, vt.tau, vt.min_gap,
+                                                                vt.accel, vt.decel, vt.delta))
                         acc = max(acc, -vt.emergency_decel)
                     v[k + 1, j] = max(0.0, v[k, j] + acc * dt)
                 front[k + 1, j] = front[k, j] + 0.5 * (v[k, j] + v[k + 1, j]) * dt

@@ -22,7 +22,7 @@ from warnsim.config import (
 )
 from warnsim.driver import DriverModel, GroundTruthDriver
 from warnsim.episode import run_episode
-from warnsim.idm import cah_scalar, idm_cah_scalar, idm_scalar
+from warnsim.idm import cah_scalar, idm_cah_scalar, idm_coeffs, idm_scalar
 from warnsim.methods import make_method
 from warnsim.modes import BLIND
 from warnsim.scenario import load_scenario
@@ -157,28 +157,27 @@ def test_idm_cah_blends_as_published() -> None:
     p = IDM
     # a cut-in at the same speed 10 m ahead: the IDM brakes at 9.44 m/s^2, the blend
     # (1 - c) a_IDM + c (a_CAH + b tanh((a_IDM - a_CAH) / b)) about b
-    a_idm = idm_scalar(20.0, 20.0, 10.0, p.v0, p.T, p.s0, p.a, p.b, p.delta)
+    a_idm = idm_scalar(20.0, 20.0, 10.0, idm_coeffs(p, p.v0))
     assert a_idm == pytest.approx(1.0 * (1 - (20 / 30) ** 4 - (32.0 / 10.0) ** 2))
     want = 0.01 * a_idm + 0.99 * (0.0 + 1.5 * math.tanh(a_idm / 1.5))
-    got = idm_cah_scalar(20.0, 20.0, 10.0, 0.0, p.v0, p.T, p.s0, p.a, p.b, p.delta, 0.99)
+    got = idm_cah_scalar(20.0, 20.0, 10.0, 0.0, idm_coeffs(p, p.v0), 0.99)
     assert got == pytest.approx(want, rel=1e-12)
     assert -1.6 < got < -1.5
     # where the IDM brakes no harder than the CAH, it is the IDM
     for args in [(10.0, 12.0, 60.0, 0.0), (15.0, 10.0, 5.0, -8.0)]:
-        a_i = idm_scalar(args[0], args[1], args[2], p.v0, p.T, p.s0, p.a, p.b, p.delta)
+        a_i = idm_scalar(args[0], args[1], args[2], idm_coeffs(p, p.v0))
         a_c = cah_scalar(*args, p.a)
-        got = idm_cah_scalar(*args, p.v0, p.T, p.s0, p.a, p.b, p.delta, 0.99)
+        got = idm_cah_scalar(*args, idm_coeffs(p, p.v0), 0.99)
         if a_i >= a_c:
             assert got == a_i
         else:
             assert got < a_i + 1e-12 or got == pytest.approx(
                 0.01 * a_i + 0.99 * (a_c + 1.5 * math.tanh((a_i - a_c) / 1.5)))
     # coolness 0 is the IDM; a free road is the IDM's free road
-    assert idm_cah_scalar(20.0, 20.0, 10.0, 0.0, p.v0, p.T, p.s0, p.a, p.b, p.delta, 0.0) \
-        == pytest.approx(a_idm)
-    assert idm_cah_scalar(20.0, 0.0, math.inf, 0.0, p.v0, p.T, p.s0, p.a, p.b, p.delta,
-                          0.99) == idm_scalar(20.0, 0.0, math.inf, p.v0, p.T, p.s0, p.a, p.b,
-                                              p.delta)
+    c = idm_coeffs(p, p.v0)
+    assert idm_cah_scalar(20.0, 20.0, 10.0, 0.0, c, 0.0) == pytest.approx(a_idm)
+    assert idm_cah_scalar(20.0, 0.0, math.inf, 0.0, c, 0.99) == idm_scalar(20.0, 0.0, math.inf,
+                                                                           c)
 
 
 def test_behaviour_means_vector_and_scalar_agree_with_cah_and_jerk() -> None:

@@ -21,17 +21,15 @@ import pytest
 
 import warnsim
 from warnsim import _jit, aeb, modes
-from warnsim.planner import delay, kernel, oracle_kernel
+from warnsim.planner import delay_kernel, kernel, oracle_kernel
 from warnsim.scenario.spec import VehicleType
 from warnsim.script import ScriptState
 
 ROOT = Path(__file__).resolve().parents[1]
 MAX_POSITIONAL = 8
-OUT_OF_SCOPE = {"warnsim.idm.idm_scalar": 9, "warnsim.idm.idm_cah_scalar": 11}
-"""Compiled functions still over the limit, in modules the kernel-parameter change did not
-touch (the IDM's scalar forms take the IDM's six numbers one by one; an ``IdmParams``-style
-named tuple in :mod:`warnsim.idm` would bring them under it). Exactly these, with exactly
-these counts: one brought under the limit must leave this list."""
+OUT_OF_SCOPE: dict[str, int] = {}
+"""Compiled functions allowed over the limit, with their counts: none (the IDM's scalar
+forms take its numbers as one tuple, :data:`warnsim.idm.IDM_FIELDS`)."""
 
 
 def _all_modules() -> list[ModuleType]:
@@ -65,8 +63,8 @@ def test_every_compiled_function_is_registered() -> None:
                 stray.append(f"{mod.__name__}.{name}")
     assert not stray, f"compiled without warnsim._jit.njit: {stray}"
     owners = {k.rsplit(".", 1)[0] for k in _jit.COMPILED}
-    assert {"warnsim.planner.kernel", "warnsim.planner.oracle_kernel", "warnsim.planner.delay",
-            "warnsim.planner.causal", "warnsim.idm", "warnsim.aeb", "warnsim.scene",
+    assert {"warnsim.planner.kernel", "warnsim.planner.oracle_kernel",
+            "warnsim.planner.delay_kernel", "warnsim.planner.causal", "warnsim.idm", "warnsim.aeb", "warnsim.scene",
             "warnsim.tracker"} <= owners
 
 
@@ -177,8 +175,9 @@ def test_named_tuples_document_every_field() -> None:
     """Each named tuple a kernel takes says what every field holds."""
     tuples = [kernel.Predicted, kernel.Branches, kernel.Outcomes, kernel.SearchSettings,
               oracle_kernel.Candidates, oracle_kernel.Scripts, oracle_kernel.Road,
-              oracle_kernel.Trajectories, oracle_kernel.Step, delay.DelayModel,
-              delay.SpineValues, delay.Packets, delay.Unobserved, delay.Credit]
+              oracle_kernel.Trajectories, oracle_kernel.Step, delay_kernel.DelayModel,
+              delay_kernel.SpineValues, delay_kernel.Packets, delay_kernel.Unobserved,
+              delay_kernel.Credit]
     for nt in tuples:
         assert nt.__doc__ and not nt.__doc__.startswith(nt.__name__ + "(")
         src = inspect.getsource(nt)

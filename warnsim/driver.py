@@ -15,7 +15,7 @@ import numpy as np
 
 from warnsim.aeb import RELEASE_THW, aeb_accel, aeb_released
 from warnsim.config import Config, IdmParams
-from warnsim.idm import idm_accel, idm_accel_scalar, idm_cah_scalar
+from warnsim.idm import idm_accel, idm_accel_scalar, idm_cah_scalar, idm_coeffs
 from warnsim.modes import BLIND, SAFE, Mode, ModeSpace
 from warnsim.transition import TransitionModel
 from warnsim.warning import WarningLevel
@@ -82,9 +82,10 @@ class DriverModel:
         v = np.asarray(v, dtype=float)
         if self.cah:
             p, v0 = self.idm, self.idm.v0
+            assert v0 is not None  # from_config set it
+            c = idm_coeffs(p, v0)
             safe = np.vectorize(lambda vv, vl, g, al: idm_cah_scalar(
-                vv, vl, g, al, v0, p.T, p.s0, p.a, p.b, p.delta, self.coolness),
-                otypes=[float])(v, v_lead, gap, a_lead)
+                vv, vl, g, al, c, self.coolness), otypes=[float])(v, v_lead, gap, a_lead)
         else:
             safe = idm_accel(v, v_lead, gap, self.idm)
         blind = idm_accel(v, v, np.inf, self.idm)
@@ -104,7 +105,7 @@ class DriverModel:
         if self.cah:
             p = self.idm
             safe = idm_cah_scalar(float(v), float(v_lead), float(gap), float(a_lead),
-                                  float(v0), p.T, p.s0, p.a, p.b, p.delta, self.coolness)
+                                  idm_coeffs(p, v0), self.coolness)
         else:
             safe = idm_accel_scalar(v, v_lead, gap, self.idm, v0)
         blind = idm_accel_scalar(v, v, math.inf, self.idm, v0)

@@ -12,6 +12,20 @@ from warnsim.config import IdmParams
 GAP_EPS_M = 0.01
 """Gaps are floored at this many metres so a contact gives a large finite braking demand."""
 
+IDM_FIELDS = ("v0", "T", "s0", "a", "b", "delta")
+"""The IDM's numbers as the compiled forms take them, one plain tuple in this order: desired
+speed v0 (m/s), time headway T (s), jam distance s0 (m), maximum acceleration a and
+comfortable deceleration b (m/s^2), exponent delta (a plain tuple, not a named one: numba's
+dispatcher encodes a named tuple's names on every call from Python)."""
+
+IdmCoeffs = tuple[float, float, float, float, float, float]
+"""The type of :data:`IDM_FIELDS`' tuple."""
+
+
+def idm_coeffs(p: IdmParams, v0: float) -> IdmCoeffs:
+    """``p``'s numbers with the desired speed ``v0`` (m/s), in :data:`IDM_FIELDS` order."""
+    return (float(v0), p.T, p.s0, p.a, p.b, p.delta)
+
 
 def idm_accel(v: np.ndarray | float, v_lead: np.ndarray | float, gap: np.ndarray | float,
               p: IdmParams, v0: float | None = None) -> np.ndarray:
@@ -37,10 +51,11 @@ def idm_accel(v: np.ndarray | float, v_lead: np.ndarray | float, gap: np.ndarray
 
 
 @njit
-def idm_scalar(v: float, v_lead: float, gap: float, v0: float, T: float, s0: float, a: float,
-               b: float, delta: float) -> float:
-    """:func:`idm_accel` for one vehicle in plain floats; compiled, and shared by the closed
-    loop and the searcher's kernels (an infinite ``gap`` is a free road)."""
+def idm_scalar(v: float, v_lead: float, gap: float, c: IdmCoeffs) -> float:
+    """:func:`idm_accel` for one vehicle in plain floats (``c``: :data:`IDM_FIELDS`);
+    compiled, and shared by the closed loop and the searcher's kernels (an infinite ``gap``
+    is a free road)."""
+    v0, T, s0, a, b, delta = c
     free = 1.0 - (v / v0) ** delta
     if math.isinf(gap):
         return a * free
@@ -50,8 +65,7 @@ def idm_scalar(v: float, v_lead: float, gap: float, v0: float, T: float, s0: flo
 
 def idm_accel_scalar(v: float, v_lead: float, gap: float, p: IdmParams, v0: float) -> float:
     """:func:`idm_accel` for one vehicle in plain floats (no numpy overhead per call)."""
-    return idm_scalar(float(v), float(v_lead), float(gap), float(v0), p.T, p.s0, p.a, p.b,
-                      p.delta)
+    return idm_scalar(float(v), float(v_lead), float(gap), idm_coeffs(p, v0))
 
 
 @njit
@@ -72,17 +86,18 @@ def cah_scalar(v: float, v_lead: float, gap: float, a_lead: float, a: float) -> 
 
 
 @njit
-def idm_cah_scalar(v: float, v_lead: float, gap: float, a_lead: float, v0: float, T: float,
-                   s0: float, a: float, b: float, delta: float, coolness: float) -> float:
+def idm_cah_scalar(v: float, v_lead: float, gap: float, a_lead: float, c: IdmCoeffs,
+                   coolness: float) -> float:
     """The IDM blended with the CAH, the "ACC model" of Kesting, Treiber & Helbing 2010
     (section 2): the IDM where it asks for no more braking than the CAH; otherwise
     ``(1 - c) a_IDM + c (a_CAH + b tanh((a_IDM - a_CAH) / b))``, so a suddenly short gap
     that the leader's speed and acceleration make harmless (a cut-in at the same speed)
     costs about ``b``, not the IDM's emergency braking. ``coolness`` is c (0.99 in the
-    paper; 0 gives the IDM)."""
-    a_idm = idm_scalar(v, v_lead, gap, v0, T, s0, a, b, delta)
+    paper; 0 gives the IDM); ``c``: :data:`IDM_FIELDS`."""
+    a_idm = idm_scalar(v, v_lead, gap, c)
     if math.isinf(gap):
         return a_idm
+    a, b = c[3], c[4]
     a_cah = cah_scalar(v, v_lead, gap, a_lead, a)
     if a_idm >= a_cah:
         return a_idm

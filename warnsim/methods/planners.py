@@ -178,7 +178,7 @@ class TrueStateMDP(PlannerMethod):
                 if self.space.T_R_steps else self.space.modes[0]
         if m.kind is Kind.DELAY:
             if self.space.T_D_steps == 0:
-                return self.space.fresh_delay(m.before, m.after)  # type: ignore[arg-type]
+                return self.space.fresh_delay(m.before, m.after)  # type: ignore[arg-type]  # a DELAY has both
             return Mode(Kind.DELAY, min(m.clock, self.space.T_D_steps), m.before, m.after)
         return m
 

@@ -185,12 +185,12 @@ def substep(x: float, v: float, behaviour: int, k: int, pred: Predicted, params:
             j, gap = leader_index(front, rear, in_path, k, x)
             v_lead = vp[k, j] if j >= 0 else 0.0
             if params[P_CAH] > 0.0:
-                a = idm_cah_scalar(v, v_lead, gap, leader_accel(vp, a_now, j, k, dt), v0, T,
-                                   s0, a_max_idm, b, delta, params[P_COOLNESS])
+                a = idm_cah_scalar(v, v_lead, gap, leader_accel(vp, a_now, j, k, dt),
+                                   (v0, T, s0, a_max_idm, b, delta), params[P_COOLNESS])
             else:
-                a = idm_scalar(v, v_lead, gap, v0, T, s0, a_max_idm, b, delta)
+                a = idm_scalar(v, v_lead, gap, (v0, T, s0, a_max_idm, b, delta))
         elif behaviour == BLIND_B:
-            a = idm_scalar(v, v, math.inf, v0, T, s0, a_max_idm, b, delta)
+            a = idm_scalar(v, v, math.inf, (v0, T, s0, a_max_idm, b, delta))
         else:
             a = a_dec
         a = max(a, a_prev - params[P_JERK_MAX] * dt)  # the driver's jerk limit

@@ -28,10 +28,14 @@ import numpy as np
 
 from warnsim._jit import njit
 from warnsim.idm import idm_scalar
+from warnsim.manoeuvre_types import TYPE_NAMES
 from warnsim.script import TIME_EPS, ManoeuvreLike, ScriptState
 
-TYPES = ("brake", "stop", "accelerate", "hold", "cut_in", "cut_out")
-"""A manoeuvre's ``type``, coded by its index."""
+TYPES = TYPE_NAMES
+"""A manoeuvre's ``type``, coded by its index (:data:`warnsim.manoeuvre_types.TYPE_NAMES`)."""
+HANDLED = ("brake", "stop", "accelerate", "hold", "cut_in", "cut_out")
+"""The types this kernel's branches implement (every one of the registry's; a test holds
+the two equal, so that a new type cannot fall into another's branch)."""
 BRAKE, STOP, ACCELERATE, HOLD, CUT_IN, CUT_OUT = range(len(TYPES))
 TRIGGERS = ("", "gap_below", "ttc_below", "ego_position_above")
 """A trigger's kind, coded by its index (0: no trigger)."""
@@ -332,8 +336,9 @@ def oracle_trajectories(t: float, steps: int, dt: float, ego_s: float, ego_v: fl
                 if p[V_IDM] == 0.0:
                     acc = 0.0
                 else:
-                    acc = idm_scalar(v[k, j], v_lead, gap, p[V_DESIRED_SPEED], p[V_TAU],
-                                     p[V_MIN_GAP], p[V_ACCEL], p[V_DECEL], p[V_DELTA])
+                    acc = idm_scalar(v[k, j], v_lead, gap,
+                                     (p[V_DESIRED_SPEED], p[V_TAU], p[V_MIN_GAP], p[V_ACCEL],
+                                      p[V_DECEL], p[V_DELTA]))
                     acc = _max(acc, -p[V_EMERGENCY_DECEL])
                 v[k + 1, j] = _max(0.0, v[k, j] + acc * dt)
             front[k + 1, j] = front[k, j] + 0.5 * (v[k, j] + v[k + 1, j]) * dt

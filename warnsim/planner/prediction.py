@@ -143,7 +143,8 @@ class ConstantVelocity(Predictor):
     name = "constant_velocity"
     use_acceleration = False
 
-    def _trajectories(self, scene, t, steps, dt, idx):  # type: ignore[no-untyped-def]
+    def _trajectories(self, scene: Scene, t: float, steps: int, dt: float, idx: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         n = len(idx)
         front, v, y = (np.empty((steps + 1, n)) for _ in range(3))
         front[0], v[0], y[0] = scene.s[idx], scene.v[idx], scene.y[idx]
@@ -187,7 +188,8 @@ class Oracle(Predictor):
         duration = scenario.lane_change_duration
         self._lat_rate = scenario.lane_width / duration if duration else 0.0
         self._encoded = {vid: oracle_kernel.encode(m) for vid, m in self._scripts.items()}
-        self._cand: dict[tuple[str, ...], tuple[np.ndarray, ...]] = {}
+        self._cand: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                np.ndarray, np.ndarray]] = {}
         # the kernel's Road (as its plain tuple) per (lane centres, ego lane centre)
         self._roads: dict[tuple[tuple[float, ...], float], tuple] = {}
 
@@ -201,7 +203,8 @@ class Oracle(Predictor):
         if out is not None:
             return out
         runner = np.full(len(ids), -1, dtype=np.int64)
-        scripts, owners = [], []
+        scripts: list[np.ndarray] = []
+        owners: list[int] = []
         vtype = np.zeros((len(ids), len(oracle_kernel.VTYPE_FIELDS)))
         for j, vid in enumerate(ids):
             if vid in self._encoded:
@@ -225,7 +228,8 @@ class Oracle(Predictor):
         out = self._cand[ids] = (runner, man, n_man, vtype, np.array(owners, dtype=np.int64))
         return out
 
-    def _trajectories(self, scene, t, steps, dt, idx):  # type: ignore[no-untyped-def]
+    def _trajectories(self, scene: Scene, t: float, steps: int, dt: float, idx: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         ids = tuple(scene.ids[i] for i in idx)
         runner, man, n_man, vtype, owners = self._candidates(ids)
         front0, v0 = scene.s[idx], scene.v[idx]
