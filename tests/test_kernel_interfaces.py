@@ -64,8 +64,8 @@ def test_every_compiled_function_is_registered() -> None:
     assert not stray, f"compiled without warnsim._jit.njit: {stray}"
     owners = {k.rsplit(".", 1)[0] for k in _jit.COMPILED}
     assert {"warnsim.planner.kernel", "warnsim.planner.oracle_kernel",
-            "warnsim.planner.delay_kernel", "warnsim.planner.causal", "warnsim.idm", "warnsim.aeb", "warnsim.scene",
-            "warnsim.tracker"} <= owners
+            "warnsim.planner.delay_kernel", "warnsim.planner.causal", "warnsim.idm",
+            "warnsim.aeb", "warnsim.scene", "warnsim.tracker"} <= owners
 
 
 def test_no_compiled_function_takes_more_than_eight_positional_parameters() -> None:
