@@ -23,8 +23,9 @@ import math
 import numpy as np
 
 from warnsim._jit import njit
+from warnsim.config import TakeoverParams
 
-AEB_PARAMS = ("decel_max", "jerk_max", "margin", "decel_margin", "release_thw", "dt")
+AEB_PARAMS = TakeoverParams.VECTOR_FIELDS
 """The order of the AEB parameter vector the kernels take (``TakeoverParams.vector``)."""
 RELEASE_THW = AEB_PARAMS.index("release_thw")
 

@@ -28,6 +28,11 @@ def seconds_to_steps(seconds: float, step_length: float) -> int:
     return round(seconds / step_length)
 
 
+CAR_FOLLOWING_FIELDS = ("cah", "coolness", "jerk_max")
+"""The car-following part of the kernels' parameter vector (:meth:`DriverModel.vector`): 1
+for the IDM + CAH (0: the IDM), its coolness, the jerk limit of a braking build-up (m/s^3,
+``inf``: none)."""
+
 @dataclass(frozen=True)
 class DriverModel:
     """The action mean of each behaviour (SAFE, BLIND, BRAKE) on a scene.
@@ -57,9 +62,10 @@ class DriverModel:
 
     @property
     def vector(self) -> tuple[float, float, float]:
-        """``(1 if idm_cah else 0, coolness, jerk_max)``: the car-following part of the
-        compiled kernels' parameter vector."""
-        return (float(self.cah), self.coolness, self.jerk_max)
+        """``(1 if idm_cah else 0, coolness, jerk_max)`` (:data:`CAR_FOLLOWING_FIELDS`): the
+        car-following part of the compiled kernels' parameter vector."""
+        cah, coolness, jerk_max = (float(getattr(self, f)) for f in CAR_FOLLOWING_FIELDS)
+        return (cah, coolness, jerk_max)
 
     def clip(self, a: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Clip to the vehicle limits and to what the speed floor allows in one step."""

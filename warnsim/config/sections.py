@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import ClassVar
 
 from warnsim.config.loader import ConfigError
 from warnsim.config.loader import setting as _f
@@ -287,10 +288,16 @@ class TakeoverParams:
     release_thw: float = _f(1.0, "time headway at which the AEB hands back once not "
                                  "closing, s (assumed)", lo=0.0)
 
+    VECTOR_FIELDS: ClassVar[tuple[str, ...]] = ("decel_max", "jerk_max", "margin",
+                                                 "decel_margin", "release_thw", "dt")
+    """The order of the AEB's parameter vector (:data:`warnsim.aeb.AEB_PARAMS`): these
+    fields, the deceleration limit resolved, and the simulation step (s)."""
+
     def vector(self, vehicle_decel_max: float, dt: float) -> tuple[float, ...]:
-        """The parameter vector of :data:`warnsim.aeb.AEB_PARAMS`."""
+        """The AEB's parameter vector, in :attr:`VECTOR_FIELDS` order."""
         decel = self.decel_max if self.decel_max is not None else vehicle_decel_max
-        return (decel, self.jerk_max, self.margin, self.decel_margin, self.release_thw, dt)
+        named = {"decel_max": decel, "dt": dt}
+        return tuple(named[f] if f in named else getattr(self, f) for f in self.VECTOR_FIELDS)
 
 
 MAX_AEB_TRIGGER_MARGIN_S = 2.0

@@ -30,16 +30,14 @@ import numpy as np
 
 from warnsim._jit import njit
 from warnsim.aeb import AEB_PARAMS, aeb_accel, aeb_released
-from warnsim.idm import idm_cah_scalar, idm_scalar
+from warnsim.driver import CAR_FOLLOWING_FIELDS
+from warnsim.idm import IDM_FIELDS, idm_cah_scalar, idm_scalar
 from warnsim.modes import AEB_B, BLIND_B, SAFE_B
 
-IDM_FIELDS = ("v0", "T", "s0", "a", "b", "delta")
-"""The driver's IDM (:class:`~warnsim.config.IdmParams`: m/s, s, m, m/s^2, m/s^2, 1)."""
 AEB_FIELDS = tuple(f"aeb_{f}" for f in AEB_PARAMS)
 """The AEB's parameter vector (:data:`warnsim.aeb.AEB_PARAMS`, ``TakeoverParams.vector``)."""
-CF_FIELDS = ("cah", "coolness", "jerk_max")
-"""The driver's car following (:attr:`DriverModel.vector`): 1 for the IDM + CAH (0: IDM), its
-coolness, the jerk limit of a braking build-up (m/s^3, ``inf``: none)."""
+CF_FIELDS = CAR_FOLLOWING_FIELDS
+"""The driver's car following (:data:`warnsim.driver.CAR_FOLLOWING_FIELDS`)."""
 PARAM_FIELDS: tuple[str, ...] = (
     *IDM_FIELDS, "a_decelerate", "accel_max", "decel_max", "dt", "w_v", "w_acc", "v_desire",
     *AEB_FIELDS, *CF_FIELDS)
