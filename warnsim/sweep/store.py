@@ -14,16 +14,23 @@ from pathlib import Path
 import yaml
 
 from warnsim.config import ConfigError, dump_yaml, load_config, split_overrides
-from warnsim.experiment import Experiment
+from warnsim.experiment import EpisodeSpec, Experiment
+from warnsim.rows import EPISODE_COLUMNS, EpisodeSummary, fmt
 
 PARTS = "parts"
 FAILURE_COLUMNS = ("scenario", "d_gap", "method", "replicate", "seed", "error")
 
 
 def episode_columns(exp: Experiment) -> list[str]:
-    from warnsim.rows import EPISODE_COLUMNS
-
+    """The columns of a sweep's ``episodes.csv``: an episode's own, its grid point's, its
+    replicate (:func:`episode_cells` fills them)."""
     return [*EPISODE_COLUMNS, *exp.grid_keys, "replicate"]
+
+
+def episode_cells(exp: Experiment, spec: EpisodeSpec, summary: EpisodeSummary) -> list[str]:
+    """One episode's row of ``episodes.csv``, in :func:`episode_columns` order."""
+    grid = dict(spec.grid)
+    return [*summary.cells(), *(fmt(grid[k]) for k in exp.grid_keys), fmt(spec.replicate)]
 
 
 def write_atomic(path: Path, text: str) -> None:

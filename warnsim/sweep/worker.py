@@ -26,6 +26,7 @@ from warnsim.deadline import (
 from warnsim.experiment import EpisodeSpec, Experiment
 from warnsim.rows import fmt
 from warnsim.sweep.lock import LOCK_FDS
+from warnsim.sweep.store import episode_cells
 
 _LOADED: dict[str, tuple[Any, Any]] = {}
 
@@ -97,9 +98,7 @@ def run_one(exp: Experiment, spec: EpisodeSpec, outputs: EpisodeOutputs | None =
                              sumo_outputs=outputs.sumo_files(spec), backend=outputs.backend)
     if steps_dir is not None:
         write_steps(Path(steps_dir) / f"{spec.file_stem}.csv", result)
-    grid = dict(spec.grid)
-    return [*result.summary.cells(), *(fmt(grid[k]) for k in exp.grid_keys),
-            fmt(spec.replicate)]
+    return episode_cells(exp, spec, result.summary)
 
 
 def run_chunk(exp: Experiment, specs: Sequence[EpisodeSpec], outputs: EpisodeOutputs | None
