@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 
+from warnsim import numpy_loops
 from warnsim.config import load_config
 from warnsim.driver import (
     DriverModel,
@@ -63,11 +64,19 @@ def test_compiled_means_and_action_equal_the_plain_ones(overrides: dict) -> None
 
 @pytest.mark.parametrize("overrides", SETTINGS)
 @pytest.mark.parametrize("steps", [(10, 10), (1, 1), (3, 7), (12, 5), (0, 4), (30, 40)])
+@pytest.mark.parametrize("one_call", [True, False], ids=["one_call", "two_calls"])
 def test_the_compiled_estimator_step_equals_correct_then_advance(overrides: dict,
-                                                                  steps: tuple) -> None:
+                                                                  steps: tuple,
+                                                                  one_call: bool) -> None:
+    """Both compiled forms: one call that runs numpy's loops in it
+    (:mod:`warnsim.numpy_loops`, where they are available) and two around numpy's calls."""
     cfg, model = _model(overrides)
     space = ModeSpace(*steps)
     fast, ref = (BeliefFilter.from_config(cfg, model, space) for _ in range(2))
+    assert (fast._work is not None) == (numpy_loops.loops() is not None
+                                         and len(space) <= PAIRWISE_BLOCK)
+    if not one_call:
+        fast._work = None
     rng = np.random.default_rng(2)
     for k in range(600):
         if k % 100 == 0:

@@ -33,6 +33,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from warnsim import numpy_loops
 from warnsim._jit import njit
 from warnsim.config import Config
 from warnsim.dms import reading_log_likelihood
@@ -87,6 +88,14 @@ class BeliefFilter:
         # LIK_FIELDS but the std (read at each step, as log_likelihood does)
         self._lik = (self._log_norm, float(LOG_SQRT_2PI), self._log_keep,
                      float(self._log_outlier))
+        # the one-call step's buffers (numpy's loops in a kernel), where it runs
+        table = numpy_loops.loops()
+        self._work = (numpy_loops.work_array(table)
+                      if table is not None and len(self.space) <= PAIRWISE_BLOCK else None)
+        if self._work is not None:
+            self._work[numpy_loops.SPARE] = int(self._expire_to is not None)
+            self._scratch = np.empty((3, len(self.space)))
+            self._space_arrays = (self.space.behaviour, self.space.advance, self._last_delay)
 
     @classmethod
     def from_config(cls, cfg: Config, model: DriverModel, space: ModeSpace) -> BeliefFilter:
@@ -231,8 +240,24 @@ class BeliefFilter:
             self.advance()
             return
         # the paper's filter without a camera reading: :meth:`correct` and :meth:`advance`
-        # in two compiled calls around numpy's own log and exp (whose vectorised forms
-        # differ from the C library's in last bits: kept), the same floats (tested)
+        # in one compiled call that runs numpy's own log, exp and product in it
+        # (warnsim.numpy_loops), else in two around them; the same floats (tested)
+        if self._work is not None:
+            n = self.belief.shape[0]
+            belief, just_expired = np.empty(n), np.zeros(n)
+            top = _filter_step((self.belief, belief, just_expired), self._scratch,
+                               self._work, self._space_arrays, self.space.advance_matrix,
+                               (a_obs, v, gap, v_lead, a_lead,
+                                math.nan if a_prev is None else a_prev),
+                               self.model.numbers, (float(self.sigma), *self._lik))
+            if not math.isfinite(top):
+                self.belief = self.initial.copy()
+                self.n_fallbacks += 1
+                self.advance()
+                return
+            self.just_expired = just_expired
+            self.belief = belief
+            return
         with np.errstate(divide="ignore"):  # modes of zero belief: log 0 = -inf
             logb = np.log(self.belief)
         n = logb.shape[0]
@@ -401,6 +426,36 @@ def _normalise_expire(w: np.ndarray, advance: np.ndarray, last_delay: np.ndarray
         else:
             just_expired[advance[i]] += w[i]
 
+
+
+@njit(helper=True)
+def _filter_step(beliefs: tuple[np.ndarray, np.ndarray, np.ndarray], scratch: np.ndarray,
+                 work: np.ndarray, space: tuple[np.ndarray, np.ndarray, np.ndarray],
+                 advance_matrix: np.ndarray, obs: tuple[float, float, float, float, float,
+                                                        float],
+                 m: ModelNumbers, lik: tuple[float, float, float, float, float]) -> float:
+    """:meth:`BeliefFilter.observe_step` of the paper's filter in one call: numpy's ``log`` of
+    the belief, :func:`_log_weights`, numpy's ``exp``, :func:`_normalise_expire` and numpy's
+    ``w @ advance_matrix`` (:mod:`warnsim.numpy_loops`: numpy's own loops, so numpy's bits).
+
+    ``beliefs``: (the belief, the next belief, just expired (zeros)), the last two written;
+    ``scratch`` (3, n); ``work``: :func:`~warnsim.numpy_loops.work_array`, its spare slot 1
+    when each last DELAY(BLIND -> .) has its own target; ``space``: the mode space's
+    behaviour codes, its advance and the last delays; ``obs``: ``(a_obs, v, gap, v_lead,
+    a_lead, a_prev)``; ``m``, ``lik``: as :func:`_log_weights`. Returns the largest log
+    weight: where it is not finite, nothing is written but the scratch."""
+    belief, out, just_expired = beliefs
+    behaviour, advance, last_delay = space
+    logb, shifted, w = scratch[0], scratch[1], scratch[2]
+    numpy_loops.unary(numpy_loops.LOG, belief, logb, work)
+    top = _log_weights(logb, behaviour, obs[0], (obs[1], obs[2], obs[3], obs[4], obs[5]),
+                       m, lik, shifted)
+    if not math.isfinite(top):
+        return top
+    numpy_loops.unary(numpy_loops.EXP, shifted, w, work)
+    _normalise_expire(w, advance, last_delay, work[numpy_loops.SPARE] == 1, just_expired)
+    numpy_loops.vecmat(w, advance_matrix, out, work)
+    return top
 
 def brake_decel_grid(cfg: Config) -> tuple[float, ...]:
     """The support points (m/s^2, magnitudes) of the estimator's belief over this driver's
