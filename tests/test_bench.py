@@ -9,6 +9,7 @@ import json
 
 import pytest
 
+from warnsim import numpy_loops
 from warnsim.bench import bench_episode, bench_planner
 from warnsim.cli import main
 from warnsim.sumo import direct
@@ -51,6 +52,11 @@ def test_bench_episode_measures_what_it_names() -> None:
     assert res["episodes_per_s_full"] == 1e3 / p50["full"]
     assert sumo_shared.SharedSimulation.current is None  # released for the bare SUMO runs
     assert res["scene_read"] == direct.status()  # which read the episodes used
+    # the estimator's step both ways, 20 episodes each (at least 20, alternating)
+    for key in ("estimator_one_call", "estimator_two_calls"):
+        assert res[key]["n"] == 20
+        _ordered(res[key])
+    assert res["estimator_one_call"]["available"] == (numpy_loops.loops() is not None)
 
 
 def test_bench_planner_reports_the_oracle_alone(capsys) -> None:  # type: ignore[no-untyped-def]

@@ -105,3 +105,20 @@ def test_loops_that_fail_their_check_are_not_used(monkeypatch: pytest.MonkeyPatc
     assert belief._work is None
     belief.observe_step(10.0, 20.0, 9.0, -0.5)
     assert np.isclose(belief.belief.sum(), 1.0)
+
+
+def test_switched_off_gives_the_two_call_step_within_only() -> None:
+    """What ``warnsim bench episode`` compares: filters built within take numpy's calls."""
+    from warnsim.config import load_config
+    from warnsim.driver import DriverModel
+    from warnsim.estimator import BeliefFilter
+
+    cfg = load_config(None, {"reward.v_desire": 13.0})
+    model = DriverModel.from_config(cfg, 13.0, 0.1)
+    available = numpy_loops.loops() is not None
+    with numpy_loops.switched_off():
+        assert numpy_loops.loops() is None
+        assert BeliefFilter.from_config(cfg, model, ModeSpace(10, 10))._work is None
+    assert (numpy_loops.loops() is not None) == available
+    assert (BeliefFilter.from_config(cfg, model, ModeSpace(10, 10))._work is not None) \
+        == available

@@ -121,10 +121,14 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     ``--backend traci`` (the ``sumo`` binary over a socket), and ``traci_vs_libsumo`` its
     time over libsumo's;
     ``curved_full``, ``merge_full``: a SAFE driver's episode on the curved road and on the
-    merge (``sumo_scenarios/curved/``, ``merge/``; the merge's 10 s, three edges).
+    merge (``sumo_scenarios/curved/``, ``merge/``; the merge's 10 s, three edges);
+    ``estimator_one_call``, ``estimator_two_calls``: the full episode with the estimator's
+    step in one compiled call (:mod:`warnsim.numpy_loops`) and in two around numpy's calls,
+    alternating.
     """
     import libsumo
 
+    from warnsim import numpy_loops
     from warnsim.config import load_config
     from warnsim.episode import run_episode
     from warnsim.methods import make_method
@@ -192,6 +196,14 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
         other = load_scenario(path)  # the full episode on another network
         times, _ = episodes(safe, "none", max(20, n // 4), other, skip=warmup)
         out[label] = {**_stats(times), "steps": other.n_steps}
+    one_call: list[float] = []
+    two_calls: list[float] = []
+    for i in range(max(20, n // 2)):  # the estimator's step: one compiled call, or two
+        one_call += episodes(safe, "none", 1, seed0=i)[0]
+        with numpy_loops.switched_off():
+            two_calls += episodes(safe, "none", 1, seed0=i)[0]
+    out["estimator_one_call"] = {**_stats(one_call), "available": numpy_loops.loops() is not None}
+    out["estimator_two_calls"] = _stats(two_calls)
     out["traci_full"] = _stats(episodes(safe, "none", max(10, n // 10), skip=2,
                                         backend="traci")[0])
     out["traci_vs_libsumo"] = out["traci_full"]["p50_ms"] / out["full"]["p50_ms"]
@@ -420,6 +432,9 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                               "traci_full_p50_ms": res["traci_full"]["p50_ms"],
                               "traci_vs_libsumo": res["traci_vs_libsumo"],
                               "episodes_per_s_full": res["episodes_per_s_full"],
+                              "estimator_one_call_p50_ms": res["estimator_one_call"]["p50_ms"],
+                              "estimator_two_calls_p50_ms":
+                                  res["estimator_two_calls"]["p50_ms"],
                               "scene_read": res["scene_read"]}))
         else:
             f, b, s = res["full"], res["blind"], res["sumo_start"]
@@ -429,6 +444,10 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                   f"p90 {f['p90_ms']:.2f} ms, min {f['min_ms']:.2f} ms "
                   f"({res['episodes_per_s_full']:.0f} episodes/s on one core)")
             print(f"  the scene read: {res['scene_read']}")
+            one, two = res["estimator_one_call"], res["estimator_two_calls"]
+            print(f"  the estimator's step in one compiled call (numpy's loops in it; "
+                  f"available: {one['available']}): full p50 {one['p50_ms']:.2f} ms, in two "
+                  f"calls around numpy's: {two['p50_ms']:.2f} ms")
             print(f"  BLIND driver (ends at collision): p50 {b['p50_ms']:.2f} ms")
             print(f"  SUMO start+close alone: p50 {s['p50_ms']:.2f} ms; the full episode with a "
                   f"SUMO of its own (no shared simulation): p50 {res['fresh_full']['p50_ms']:.2f}"

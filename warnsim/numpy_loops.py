@@ -26,7 +26,9 @@ under ``np.errstate(divide="ignore")``.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -137,6 +139,20 @@ def loops() -> np.ndarray | None:
         return None
     _LOOPS = np.array([*table["log"], *table["exp"], *table["matmul"]], dtype=np.int64)
     return _LOOPS
+
+
+@contextlib.contextmanager
+def switched_off() -> Iterator[None]:
+    """Within: :func:`loops` returns ``None``, so that filters built there take numpy's calls
+    from Python (``warnsim bench episode``'s reference for the one-call step)."""
+    global _LOOPS
+    loops()
+    saved = _LOOPS
+    _LOOPS = None
+    try:
+        yield
+    finally:
+        _LOOPS = saved
 
 
 def work_array(table: np.ndarray) -> np.ndarray:
