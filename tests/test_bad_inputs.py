@@ -1287,6 +1287,16 @@ CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
 ]
 
 
+def _edited(body: str, pairs: str, once: bool = False) -> str:
+    """``body`` with each ``old=>new`` of ``pairs`` (``|``-separated) replaced (``once``: its
+    first occurrence only); each ``old`` must be there."""
+    for pair in filter(None, pairs.split("|")):
+        old, new = pair.split("=>")
+        assert old in body, old
+        body = body.replace(old, new, 1 if once else -1)
+    return body
+
+
 def _expand(arg: str, tmp: Path) -> str:
     out = tmp / "out"
     text = arg.replace("{S}", str(SCENARIO)).replace("{OUT}", str(out))
@@ -1310,20 +1320,14 @@ def _expand(arg: str, tmp: Path) -> str:
         kind = "template" if m.group(1) == "XOSC" else "variation"
         path = folder / f"alks_scenario_4_{m.group(2)}_{kind}.xosc"
         body = path.read_text(encoding="utf-8-sig")
-        for pair in filter(None, m.group(3).split("|")):
-            old, new = pair.split("=>")
-            assert old in body, old
-            body = body.replace(old, new, 1)
+        body = _edited(body, m.group(3), once=True)
         path.write_text(body)
         return str(path) + (m.group(4) or "")
     m = re.fullmatch(r"\{XPO:(.*)\}", text, flags=re.S)
     if m:  # the exposure runner, its network made absolute
         body = EXPOSURE.read_text().replace(
             "../sumo_scenarios", str(ROOT / "sumo_scenarios"))
-        for pair in filter(None, m.group(1).split("|")):
-            old, new = pair.split("=>")
-            assert old in body, old
-            body = body.replace(old, new, 1)
+        body = _edited(body, m.group(1), once=True)
         path = tmp / "exposure.yaml"
         path.write_text(body)
         return str(path)
@@ -1332,10 +1336,7 @@ def _expand(arg: str, tmp: Path) -> str:
         fam = ROOT / "sumo_scenarios" / "protocols" / "nuisance.yaml"
         body = fam.read_text().replace("sumocfg: protocols.sumocfg",
                                        f"sumocfg: {fam.parent / 'protocols.sumocfg'}")
-        for pair in filter(None, m.group(1).split("|")):
-            old, new = pair.split("=>")
-            assert old in body, old
-            body = body.replace(old, new, 1)
+        body = _edited(body, m.group(1), once=True)
         path = tmp / "nuisance.yaml"
         path.write_text(body)
         return str(path) + (m.group(2) or "")
@@ -1352,19 +1353,13 @@ def _expand(arg: str, tmp: Path) -> str:
         shutil.copytree(SCENARIO.parent, work)
         cfg = work / "hard_brake.sumocfg"
         body = cfg.read_text()
-        for pair in filter(None, m.group(1).split("|")):
-            old, new = pair.split("=>")
-            assert old in body, old
-            body = body.replace(old, new)
+        body = _edited(body, m.group(1))
         cfg.write_text(body)
         return str(work / "scenario.yaml")
     m = re.fullmatch(r"\{EXP:(.*)\}", text, flags=re.S)
     if m:
         body = SMOKE.read_text()
-        for pair in filter(None, m.group(1).split("|")):
-            old, new = pair.split("=>")
-            assert old in body, old
-            body = body.replace(old, new)
+        body = _edited(body, m.group(1))
         path = tmp / "smoke.yaml"
         path.write_text(body.replace("../sumo_scenarios", str(ROOT / "sumo_scenarios")))
         return str(path)
