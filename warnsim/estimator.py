@@ -242,39 +242,33 @@ class BeliefFilter:
         # the paper's filter without a camera reading: :meth:`correct` and :meth:`advance`
         # in one compiled call that runs numpy's own log, exp and product in it
         # (warnsim.numpy_loops), else in two around them; the same floats (tested)
+        n = self.belief.shape[0]
+        prev = math.nan if a_prev is None else a_prev
+        lik = (float(self.sigma), *self._lik)
+        just_expired = np.zeros(n)
         if self._work is not None:
-            n = self.belief.shape[0]
-            belief, just_expired = np.empty(n), np.zeros(n)
+            belief = np.empty(n)
             top = _filter_step((self.belief, belief, just_expired), self._scratch,
                                self._work, self._space_arrays, self.space.advance_matrix,
-                               (a_obs, v, gap, v_lead, a_lead,
-                                math.nan if a_prev is None else a_prev),
-                               self.model.numbers, (float(self.sigma), *self._lik))
-            if not math.isfinite(top):
-                self.belief = self.initial.copy()
-                self.n_fallbacks += 1
-                self.advance()
-                return
-            self.just_expired = just_expired
-            self.belief = belief
-            return
-        with np.errstate(divide="ignore"):  # modes of zero belief: log 0 = -inf
-            logb = np.log(self.belief)
-        n = logb.shape[0]
-        shifted = np.empty(n)
-        top = _log_weights(logb, self.space.behaviour, a_obs,
-                           (v, gap, v_lead, a_lead, math.nan if a_prev is None else a_prev),
-                           self.model.numbers, (float(self.sigma), *self._lik), shifted)
+                               (a_obs, v, gap, v_lead, a_lead, prev), self.model.numbers, lik)
+        else:
+            with np.errstate(divide="ignore"):  # modes of zero belief: log 0 = -inf
+                logb = np.log(self.belief)
+            shifted = np.empty(n)
+            top = _log_weights(logb, self.space.behaviour, a_obs,
+                               (v, gap, v_lead, a_lead, prev), self.model.numbers, lik, shifted)
+            if math.isfinite(top):
+                w = np.exp(shifted)
+                _normalise_expire(w, self.space.advance, self._last_delay,
+                                  self._expire_to is not None, just_expired)
+                belief = self.space.advance_belief(w)  # numpy's product: BLAS's order of sums
         if not math.isfinite(top):
             self.belief = self.initial.copy()
             self.n_fallbacks += 1
             self.advance()
             return
-        w, just_expired = np.exp(shifted), np.zeros(n)
-        _normalise_expire(w, self.space.advance, self._last_delay, self._expire_to is not None,
-                          just_expired)
         self.just_expired = just_expired
-        self.belief = self.space.advance_belief(w)  # numpy's product: BLAS's order of sums
+        self.belief = belief
 
     def system_control(self) -> None:
         """The AEB brakes (the system's own action, not the driver's): nothing to learn from
@@ -427,7 +421,6 @@ def _normalise_expire(w: np.ndarray, advance: np.ndarray, last_delay: np.ndarray
             just_expired[advance[i]] += w[i]
 
 
-
 @njit(helper=True)
 def _filter_step(beliefs: tuple[np.ndarray, np.ndarray, np.ndarray], scratch: np.ndarray,
                  work: np.ndarray, space: tuple[np.ndarray, np.ndarray, np.ndarray],
@@ -456,6 +449,7 @@ def _filter_step(beliefs: tuple[np.ndarray, np.ndarray, np.ndarray], scratch: np
     _normalise_expire(w, advance, last_delay, work[numpy_loops.SPARE] == 1, just_expired)
     numpy_loops.vecmat(w, advance_matrix, out, work)
     return top
+
 
 def brake_decel_grid(cfg: Config) -> tuple[float, ...]:
     """The support points (m/s^2, magnitudes) of the estimator's belief over this driver's

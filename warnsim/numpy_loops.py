@@ -81,28 +81,17 @@ def loop_of(ufunc: np.ufunc) -> tuple[int, int] | None:
     return None
 
 
-_Loop = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p,
-                         ctypes.c_void_p)
-
-
-def _call(fn: int, data: int, arrays: list[np.ndarray], dims: list[int],
-          steps: list[int]) -> None:
-    """One loop call from Python (the check of :func:`loops`)."""
-    args = (ctypes.c_void_p * len(arrays))(*[a.ctypes.data for a in arrays])
-    _Loop(fn)((args), (ctypes.c_ssize_t * len(dims))(*dims),
-              (ctypes.c_ssize_t * len(steps))(*steps), data or None)
-
-
-def _checked(table: dict[str, tuple[int, int]]) -> bool:
-    """Whether the loops give numpy's bits on sample arrays (as :func:`unary` and
-    :func:`vecmat` call them)."""
+def _checked(table: np.ndarray) -> bool:
+    """Whether the loops of ``table`` (as :func:`loops` returns it), called by :func:`unary`
+    and :func:`vecmat` themselves, give numpy's bits on sample arrays."""
+    work = work_array(table)
     rng = np.random.default_rng(7)
     x = rng.random(37) * 40.0
     x[3] = 0.0
     with np.errstate(all="ignore"):
-        for name, ufunc, arg in (("log", np.log, x), ("exp", np.exp, -x)):
+        for at, ufunc, arg in ((LOG, np.log, x), (EXP, np.exp, -x)):
             out = np.empty_like(arg)
-            _call(*table[name], [arg, out], [arg.shape[0]], [8, 8])
+            unary(at, arg, out, work)
             if out.tobytes() != ufunc(arg).tobytes():
                 return False
     n = 29
@@ -111,7 +100,7 @@ def _checked(table: dict[str, tuple[int, int]]) -> bool:
     a[:, 0] = 1.0
     b = rng.random(n) ** 9
     out = np.empty(n)
-    _call(*table["matmul"], [b, a, out], [1, 1, n, n], [0, 0, 0, 0, 8, n * 8, 8, 0, 8])
+    vecmat(b, a, out, work)
     return out.tobytes() == (b @ a).tobytes()
 
 
@@ -129,15 +118,13 @@ def loops() -> np.ndarray | None:
     _LOOPS_READ = True
     if not _jit.JIT_ENABLED:
         return None
-    table = {}
-    for name, ufunc in (("log", np.log), ("exp", np.exp), ("matmul", np.matmul)):
-        found = loop_of(ufunc)
-        if found is None:
-            return None
-        table[name] = found
+    found = [loop_of(ufunc) for ufunc in (np.log, np.exp, np.matmul)]  # LOG, EXP, MATMUL
+    if any(f is None for f in found):
+        return None
+    table = np.array([x for f in found if f is not None for x in f], dtype=np.int64)
     if not _checked(table):
         return None
-    _LOOPS = np.array([*table["log"], *table["exp"], *table["matmul"]], dtype=np.int64)
+    _LOOPS = table
     return _LOOPS
 
 
@@ -219,9 +206,8 @@ def vecmat(x: np.ndarray, a: np.ndarray, out: np.ndarray, work: np.ndarray) -> N
     work[DIMS + 1] = 1
     work[DIMS + 2] = a.shape[0]
     work[DIMS + 3] = a.shape[1]
-    for j in range(3):
+    for j in range(4):  # the outer loop's strides (one pass) and the vector's missing row
         work[STEPS + j] = 0
-    work[STEPS + 3] = 0
     work[STEPS + 4] = x.strides[0]
     work[STEPS + 5] = a.strides[0]
     work[STEPS + 6] = a.strides[1]
