@@ -206,6 +206,15 @@ UNIFORM_BLOCK = 32
 same numbers in the same order as single draws)."""
 
 
+def spawn(rng: np.random.Generator, n: int) -> list[np.random.Generator]:
+    """``rng.spawn(n)``: the same children (its seed sequence's next ``n``, each seeding a bit
+    generator of ``rng``'s kind), built directly (numpy's method costs 28 us for two, this
+    17 us: an episode spawns twice)."""
+    kind = type(rng.bit_generator)
+    return [np.random.Generator(kind(s))
+            for s in rng.bit_generator.seed_seq.spawn(n)]  # type: ignore[attr-defined]
+
+
 def gaussian_loglik(a: float | np.ndarray, means: np.ndarray, sigma: float) -> np.ndarray:
     """``log pi(a | mode)`` for a Gaussian of std ``sigma`` around each mean (broadcasts);
     ``-inf`` where it underflows (the estimator counts a belief that has no finite weight)."""
@@ -230,7 +239,7 @@ class GroundTruthDriver:
         self.space = transition.space
         self.mode = mode
         self.noise_sigma = noise_sigma
-        self._rng_noise, self._rng_transition = rng.spawn(2)
+        self._rng_noise, self._rng_transition = spawn(rng, 2)
         self._noise = np.zeros(0)  # draws of the noise stream not used yet, from _noise_at
         self._noise_at = 0
         self._uniforms = np.zeros(0)  # the same for the transition stream's uniforms
@@ -250,7 +259,7 @@ class GroundTruthDriver:
         """Draw this driver from the configured population (``cfg`` is the simulated
         drivers' configuration, :attr:`Config.truth_config`; ``model`` built from it): its
         ``T_D`` and ``T_R``, whether it responds to warnings, its BRAKE deceleration."""
-        rng_pop, rng_rest = rng.spawn(2)
+        rng_pop, rng_rest = spawn(rng, 2)
         d = cfg.driver
         T_D = d.T_D.sample(rng_pop)
         T_R = d.T_R.sample(rng_pop)
@@ -341,6 +350,23 @@ class GroundTruthDriver:
                 int(self.mode.behaviour)] + noise
         self.a_prev = min(max(a, -m.decel_max, -v / m.step_length), m.accel_max)
         return self.a_prev
+
+    def noise_ahead(self, n: int) -> tuple[np.ndarray, int]:
+        """The noise draws and the index of the next one to use, with at least ``n`` left:
+        further blocks drawn onto the unused ones when fewer are (the same numbers in the
+        same order as :meth:`act`'s draws one block at a time). :meth:`used_noise` says how
+        far they were used (the compiled loop's, :mod:`warnsim.sumo.segment`)."""
+        left = len(self._noise) - self._noise_at
+        if left < n:
+            blocks = -(-(n - left) // NOISE_BLOCK)
+            self._noise = np.concatenate([self._noise[self._noise_at:], *(
+                self._rng_noise.standard_normal(NOISE_BLOCK) for _ in range(blocks))])
+            self._noise_at = 0
+        return self._noise, self._noise_at
+
+    def used_noise(self, at: int) -> None:
+        """The draws of :meth:`noise_ahead` were used up to ``at`` (the next one's index)."""
+        self._noise_at = at
 
     def advance(self) -> None:
         """Let the mode's clock run one step."""

@@ -66,6 +66,22 @@ from warnsim.scenario import Scenario
 from warnsim.scene import leader_ttc, time_to_collision
 from warnsim.sensors import Perception, perception_is_ideal
 from warnsim.sumo.launch import sumo_output_args
+from warnsim.sumo.segment import (
+    DONE,
+    FAILED,
+    HANDED_BACK,
+    R_A_APPLIED,
+    R_A_LEAD,
+    R_ACTION,
+    R_EGO_S,
+    R_EGO_V,
+    R_GAP,
+    R_LEADER,
+    R_TTC,
+    R_V_LEAD,
+    REFUSED,
+    CompiledSteps,
+)
 from warnsim.sumo.world import SumoWorld
 from warnsim.warning import WarningLevel
 
@@ -305,9 +321,12 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     call_hook(method, "reset", EpisodeContext(cfg, scenario, model, dt, every))
     costs = cfg.reward.warning_cost
     rp = cfg.reward
-    # the base class's observe does nothing: not called (a method that has its own is)
-    observes = (getattr(type(method), "observe", None) is not WarningMethod.observe
-                or "observe" in getattr(method, "__dict__", {}))
+    # the base class's observe does nothing: not called (a method that has its own is,
+    # unless it says that it does nothing in this episode: observes_scenes)
+    observes = ("observe" in getattr(method, "__dict__", {})
+                or (getattr(type(method), "observe", None) is not WarningMethod.observe
+                    and bool(call_hook(method, "observes_scenes")
+                             if hasattr(method, "observes_scenes") else True)))
 
     steps: list[StepRow] = []
     decisions: list[dict[str, Any]] = []
@@ -326,7 +345,14 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
         gaps, speeds, lead_speeds = tally.gaps.append, tally.speeds.append, \
             tally.lead_speeds.append  # tally.sample's, bound once
         accels = tally.accels.append
-        for k in range(scenario.n_steps):
+        # the steps between decisions in one compiled call where they can be (the same floats)
+        compiled = CompiledSteps.of(
+            world, driver, belief, scenario.n_steps, record_steps,
+            (v_desire, rp.w_v, rp.w_acc),
+            perceive is None and monitor is None and layer is None and not observes)
+        n_steps = scenario.n_steps
+        k = 0
+        while k < n_steps:
             t = times[k]
             # scene.leader(), time_to_collision and the leader's acceleration in one call
             li, gap, v_lead, ttc, a_lead = leader_ttc(
@@ -360,6 +386,53 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 world.show_warning(warning.name)
                 if warning is not WarningLevel.none:
                     tally.warned(warning, costs.of(warning.name), t, ttc)
+            if compiled is not None and not driver.aeb_active:
+                # this step from the action on, and the steps to the next decision, in one call
+                k0 = k
+                how, k, tally.reward, a_before = compiled.run(
+                    k0, min(n_steps, (k0 // every + 1) * every), (li, gap, v_lead, ttc, a_lead),
+                    a_before, tally.reward)
+                made = compiled.rows[k0:k]
+                if record_steps:
+                    labels = driver.space.labels
+                    for j, row in enumerate(made.tolist(), k0):
+                        lj = int(row[R_LEADER])
+                        steps.append(StepRow(
+                            t=times[j], ego_s=row[R_EGO_S], ego_v=row[R_EGO_V],
+                            ego_a=row[R_ACTION], leader_id=scene.ids[lj] if lj >= 0 else "",
+                            gap=row[R_GAP],
+                            rel_speed=row[R_EGO_V] - row[R_V_LEAD] if lj >= 0 else math.nan,
+                            ttc=row[R_TTC], true_mode=labels[int(compiled.modes[j])],
+                            warning=warning.name if decided and j == k0 else "",
+                            belief=compiled.beliefs[j].copy()))
+                if k - k0 > 1:  # tally.sample's of the steps after the first
+                    tally.gaps.extend(made[1:, R_GAP].tolist())
+                    tally.speeds.extend(made[1:, R_EGO_V].tolist())
+                    tally.lead_speeds.extend(made[1:, R_V_LEAD].tolist())
+                if how == REFUSED:
+                    world._direct_scene(1)  # raises: the vehicle SUMO lost
+                if how == FAILED:
+                    raise compiled.refused()
+                tally.accels.extend(made[:len(made) - (how == HANDED_BACK), R_A_APPLIED].tolist())
+                scene = world.buffered_scene()
+                if how == DONE:
+                    continue
+                world.collisions_of_step()
+                if how == HANDED_BACK:  # the step's rest, as below
+                    last = made[-1].tolist()
+                    v, pgap, pv_lead, pa_lead = (last[R_EGO_V], last[R_GAP], last[R_V_LEAD],
+                                                 last[R_A_LEAD])
+                    a_applied = (scene.ego_v - v) / dt
+                    belief.observe_step(v, pgap, pv_lead, a_applied, pa_lead, a_before, None)
+                    a_before = a_applied
+                    driver.advance()
+                    tally.reward += trajectory_reward_scalar(v, a_applied, rp)
+                    accels(a_applied)
+                if world.ego_collided:
+                    k -= 1  # the step of the collision, as the loop below leaves it
+                    tally.collision_time = round((k + 1) * dt, 9)
+                    break
+                continue
             v = scene.ego_v
             pa_lead = a_lead if seen is scene else (float(seen.a[pli]) if pli >= 0 else 0.0)
             if layer is not None and not driver.aeb_active and aeb_triggers(
@@ -389,6 +462,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             if world.ego_collided:
                 tally.collision_time = round((k + 1) * dt, 9)
                 break
+            k += 1
         if not math.isnan(tally.collision_time):  # standing still to the end of the episode
             tally.reward += (scenario.n_steps - k - 1) * trajectory_reward_scalar(0.0, 0.0, rp)
         _, gap, v_lead = scene.leader()  # the final state counts for the gap measures

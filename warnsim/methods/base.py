@@ -85,6 +85,13 @@ class WarningMethod(ABC):
         order (the one the step's ``decide`` gets): the sensor stream a causal predictor
         filters."""
 
+    def observes_scenes(self) -> bool:
+        """Whether :meth:`observe` does anything in this episode (asked after ``reset``): a
+        method whose ``observe`` is the base class's does not, nor one whose override says
+        so; the episode then leaves it out, and may run the steps between decisions in one
+        compiled call (:mod:`warnsim.sumo.segment`)."""
+        return type(self).observe is not WarningMethod.observe
+
     @abstractmethod
     def decide(self, obs: Observation, belief: BeliefFilter) -> WarningLevel:
         """The warning to issue now: a :class:`WarningLevel` (``WarningLevel.none`` for none)

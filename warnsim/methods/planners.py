@@ -64,6 +64,11 @@ class PlannerMethod(WarningMethod):
     def observe(self, scene: Scene) -> None:
         self.predictor.update(scene)
 
+    def observes_scenes(self) -> bool:
+        """Only a predictor that filters the scenes (the causal one) needs them: the others'
+        ``update`` is the base class's, which does nothing."""
+        return type(self.predictor).update is not Predictor.update
+
     def roots(self, obs: Observation, belief: BeliefFilter) -> tuple[list[int], np.ndarray]:
         raise NotImplementedError
 

@@ -11,6 +11,7 @@ the moment its manoeuvre starts, assuming both keep their initial speeds until t
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import re
 from collections.abc import Mapping
@@ -419,8 +420,9 @@ class Scenario:
                     return m.duration
         return None
 
-    @property
+    @functools.cached_property
     def sumocfg_path(self) -> Path:
+        """The SUMO configuration's path (kept: the closed loop reads it every episode)."""
         return Path(self.base_dir) / self.sumocfg
 
     @property

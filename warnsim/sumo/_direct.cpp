@@ -25,18 +25,40 @@ typedef int (*IntGetter)(const std::string&);
 typedef std::string (*StringGetter)(const std::string&);
 typedef void (*DoubleSetter)(const std::string&, double);
 typedef void (*Step)(double);
+typedef void (*LaneSetter)(const std::string&, int, double);
+
+// libsumo::TraCICollision (libsumo/TraCIDefs.h of SUMO 1.28, which pyproject pins): a plain
+// struct, laid out as there, so that getCollisions' vector is read and freed as libsumo built it
+struct TraCICollision {
+    std::string collider;
+    std::string victim;
+    std::string colliderType;
+    std::string victimType;
+    double colliderSpeed;
+    double victimSpeed;
+    std::string type;
+    std::string lane;
+    double pos;
+};
+typedef std::vector<TraCICollision> (*Collisions)();
 
 DoubleGetter lane_position, speed, acceleration, lateral_speed, lateral_lane_position;
 IntGetter lane_index;
 StringGetter road_id;
-DoubleSetter set_speed;
+DoubleSetter set_speed, change_sublane;
+LaneSetter change_lane;
 Step step;
+Collisions collisions;
 
 std::vector<std::string> ids;                  // the ego first
 std::unordered_map<std::string, int64_t> edge_index;
 std::vector<double> offsets;                   // per edge: its start on the route frame
 std::vector<std::vector<double>> centres;      // per edge: its lanes' centres
 std::string error;
+double* bound_out = nullptr;                   // ws_buffers: the buffers ws_call's step reads into
+int64_t* bound_lane = nullptr;
+int64_t* bound_edge = nullptr;
+int64_t bound_n = -1;
 
 #define STRING "RKNSt7__cxx1112basic_stringIcSt11char_traitsIcESaIcEEE"
 
@@ -64,7 +86,10 @@ int ws_init(const char* path) {
         && resolve(lib, lane_index, "_ZN7libsumo7Vehicle12getLaneIndexE" STRING)
         && resolve(lib, road_id, "_ZN7libsumo7Vehicle9getRoadIDE" STRING)
         && resolve(lib, set_speed, "_ZN7libsumo7Vehicle8setSpeedE" STRING "d")
-        && resolve(lib, step, "_ZN7libsumo10Simulation4stepEd");
+        && resolve(lib, step, "_ZN7libsumo10Simulation4stepEd")
+        && resolve(lib, change_lane, "_ZN7libsumo7Vehicle10changeLaneE" STRING "id")
+        && resolve(lib, change_sublane, "_ZN7libsumo7Vehicle13changeSublaneE" STRING "d")
+        && resolve(lib, collisions, "_ZN7libsumo10Simulation13getCollisionsEv");
     return ok ? 0 : 2;
 }
 
@@ -145,6 +170,53 @@ int64_t ws_advance(double ego_speed, double* out, int64_t* lane, int64_t* edge,
         return -2;
     }
     return ws_read(out, lane, edge, n_out);
+}
+
+// The buffers ws_call's step reads the scene into (ws_read's; the binding's size).
+void ws_buffers(double* out, int64_t* lane, int64_t* edge, int64_t n_out) {
+    bound_out = out;
+    bound_lane = lane;
+    bound_edge = edge;
+    bound_n = n_out;
+}
+
+// One call of the compiled loop between two decisions (warnsim/sumo/segment.py), on vehicle i
+// of the binding (0: the ego):
+//   0: set its speed to x;  1: change it to lane int(x) for y s;  2: move it sideways by x m;
+//   3: set the ego's speed to x, step SUMO and read the scene into ws_buffers' buffers
+//      (ws_advance's count);
+//   4: 1 when the ego is the collider or the victim of a collision of the last step, else 0.
+// -2 when SUMO refused the call (ws_error says why), -1 when the buffers are not the binding's.
+int64_t ws_call(int64_t op, int64_t i, double x, double y) {
+    if (op == 3) return ws_advance(x, bound_out, bound_lane, bound_edge, bound_n);
+    if (bound_n != static_cast<int64_t>(ids.size()) || i < 0 || i >= bound_n) {
+        error = "vehicle " + std::to_string(i) + " of a binding of " +
+            std::to_string(ids.size());
+        return -1;
+    }
+    try {
+        if (op == 0) {
+            set_speed(ids[i], x);
+        } else if (op == 1) {
+            change_lane(ids[i], static_cast<int>(x), y);
+        } else if (op == 2) {
+            change_sublane(ids[i], x);
+        } else if (op == 4) {
+            for (const TraCICollision& c : collisions()) {
+                if (c.collider == ids[0] || c.victim == ids[0]) return 1;
+            }
+        } else {
+            error = "unknown operation " + std::to_string(op);
+            return -1;
+        }
+    } catch (const std::exception& exc) {
+        error = exc.what();
+        return -2;
+    } catch (...) {
+        error = "an exception that is not a std::exception";
+        return -2;
+    }
+    return 0;
 }
 
 const char* ws_error() { return error.c_str(); }

@@ -138,6 +138,9 @@ def _load() -> ctypes.CDLL | None:
     lib.ws_advance.argtypes = [ctypes.c_double, _P, _P, _P, ctypes.c_int64]
     lib.ws_advance.restype = ctypes.c_int64
     lib.ws_error.restype = ctypes.c_char_p
+    lib.ws_buffers.argtypes = [_P, _P, _P, ctypes.c_int64]
+    lib.ws_call.argtypes = [ctypes.c_int64, ctypes.c_int64, ctypes.c_double, ctypes.c_double]
+    lib.ws_call.restype = ctypes.c_int64
     _lib, _status = lib, "direct"
     return lib
 
@@ -172,6 +175,13 @@ class DirectReader:
         starts = np.cumsum([0, *(len(cs) for cs in centres)], dtype=np.int64)
         lib.ws_bind(ids, n, names, len(edges), off.ctypes.data, flat.ctypes.data,
                     starts.ctypes.data)
+        lib.ws_buffers(*self._bufs)
+        self.centres = flat
+        """Every edge's lane centres (m), edge ``e``'s from ``starts[e]`` (the route frame's)."""
+        self.starts = starts
+        self.call = int(ctypes.cast(lib.ws_call, ctypes.c_void_p).value or 0)
+        """The address of ``ws_call`` (``_direct.cpp``): what the compiled loop between two
+        decisions calls SUMO through (:mod:`warnsim.sumo.segment`)."""
         self._advance = lib.ws_advance
         self._read = lib.ws_read
 
@@ -185,6 +195,10 @@ class DirectReader:
         error's own class; warnsim handles both alike: the episode fails). libsumo's Python
         step listeners and trace file are not run (warnsim uses neither)."""
         return self._checked(self._advance(ego_speed, *self._bufs))
+
+    def error(self) -> str:
+        """Why the last call SUMO refused failed (SUMO's message)."""
+        return str(self._lib.ws_error().decode())
 
     def _checked(self, bad: int) -> int:
         if bad == -1:  # another reader was bound since: this one's buffers are too small

@@ -45,8 +45,7 @@ Backends: ``libsumo`` (default: SUMO inside this process) or ``traci`` (the ``su
 or ``sumo-gui`` to watch, from the ``eclipse-sumo`` package, driven over a socket). Both run
 the same SUMO and exchange doubles exactly, so an episode gives the same bytes with either
 (tested); TraCI costs a process start and a round trip per call (``warnsim bench episode``).
-In the GUI the ego takes the colour of the current warning and is highlighted when one is
-issued (:data:`WARNING_COLOURS`).
+In the GUI the ego takes the current warning's colour, highlighted when one is issued.
 """
 
 from __future__ import annotations
@@ -501,10 +500,18 @@ class SumoWorld:
         self.k += 1
         if self._traffic:  # never with the direct read
             self._sync_traffic()
-        for c in api.simulation.getCollisions():
+        self.collisions_of_step()
+        return self.scene() if direct_read is None else self._direct_scene(bad)
+
+    def buffered_scene(self) -> Scene:
+        """The scene of the direct read's last read (:mod:`warnsim.sumo.segment`'s steps)."""
+        return self._direct_scene(0)
+
+    def collisions_of_step(self) -> None:
+        """Record the ego's collisions of the last step (as :meth:`advance` does)."""
+        for c in self.api.simulation.getCollisions():
             if EGO in (c.collider, c.victim):
                 self.collisions.append((c.collider, c.victim, c.type))
-        return self.scene() if direct_read is None else self._direct_scene(bad)
 
     @property
     def ego_collided(self) -> bool:

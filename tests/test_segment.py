@@ -1,0 +1,244 @@
+"""The compiled loop between decisions (warnsim/sumo/segment.py) against the Python loop it
+replaces: episodes of every kind -- roads of one and of several edges, lane changes, sublane
+moves, triggered and chained scripts, collisions, the estimator's fallback, the AEB's
+take-over -- give the same bytes (episodes.csv's row, steps.csv, the decision log) either way;
+the episodes it leaves to the Python loop; the errors of a vehicle that leaves the road."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from warnsim.bench import PAPER_SETTINGS
+from warnsim.config import ConfigError, load_config
+from warnsim.driver import NOISE_BLOCK, DriverModel, GroundTruthDriver
+from warnsim.episode import run_episode
+from warnsim.methods import make_method
+from warnsim.outputs import write_steps
+from warnsim.scenario import load_scenario
+from warnsim.sumo import direct, segment
+from warnsim.sumo.launch import SumoError
+
+ROOT = Path(__file__).resolve().parents[1]
+SC = ROOT / "sumo_scenarios"
+ALKS = SC / "alks" / "concrete_scenarios"
+SCENARIOS = {
+    "hard_brake": SC / "hard_brake" / "scenario.yaml",
+    "cut_in": SC / "cut_in" / "scenario.yaml",  # a continuous lane change
+    "curved_cut_in": SC / "curved" / "cut_in.yaml",
+    "merge": SC / "merge" / "scenario.yaml",  # three edges and their junctions
+    "swerving": ALKS / "alks_scenario_4_1_2_swerving_lead_vehicle_template.xosc",  # sublane
+    "cut_out": ALKS / "alks_scenario_4_5_1_cut_out_fully_blocking_template.xosc",
+}
+BLIND = {**PAPER_SETTINGS, "estimator.initial_belief": {"blind": 0.99, "safe": 0.01}}
+CONFIGS = {
+    "paper": BLIND,
+    "safe_driver": {**PAPER_SETTINGS, "driver.initial_mode": "safe"},
+    "aeb_takeover": {**BLIND, "takeover.model": "aeb"},  # the AEB brakes: the Python loop
+    "population": {**BLIND, "driver.preset": "literature", "estimator.brake_decel_points": 1},
+}
+
+
+@pytest.fixture(autouse=True)
+def _needs_the_direct_read() -> None:
+    if direct.status() != "direct":
+        pytest.skip(direct.status())
+
+
+class _Count:
+    """How many calls of the compiled loop the episodes made."""
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
+        self.calls = 0
+        run = segment.CompiledSteps.run
+
+        def counted(steps: Any, *args: Any) -> Any:
+            self.calls += 1
+            return run(steps, *args)
+
+        monkeypatch.setattr(segment.CompiledSteps, "run", counted)
+
+
+def _bytes(tmp: Path, r: Any) -> tuple[str, bytes, str]:
+    path = tmp / "steps.csv"
+    write_steps(path, r)
+    return repr(r.summary), path.read_bytes(), repr(r.decisions)
+
+
+def _both(tmp: Path, sc: Any, cfg: Any, method: str, seed: int, **kw: Any
+          ) -> tuple[tuple[str, bytes, str], tuple[str, bytes, str]]:
+    fast = _bytes(tmp, run_episode(sc, cfg, make_method(method), seed=seed, **kw))
+    with segment.switched_off():
+        slow = _bytes(tmp, run_episode(sc, cfg, make_method(method), seed=seed, **kw))
+    return fast, slow
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_every_road_and_script_gives_the_same_bytes(name: str, tmp_path: Path,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    count = _Count(monkeypatch)
+    sc = load_scenario(SCENARIOS[name])
+    for method, config, seed in (("none", "safe_driver", 0), ("pomdp", "paper", 1),
+                                 ("ttc", "paper", 2)):
+        fast, slow = _both(tmp_path, sc, load_config(None, CONFIGS[config]), method, seed)
+        assert fast == slow, (name, method)
+    assert count.calls > 0
+
+
+@pytest.mark.parametrize("config", list(CONFIGS))
+@pytest.mark.parametrize("method", ["none", "rule", "mdp", "pomdp", "pomdp_delay"])
+def test_every_method_and_driver_gives_the_same_bytes(config: str, method: str, tmp_path: Path
+                                                      ) -> None:
+    sc = load_scenario(SCENARIOS["hard_brake"])
+    cfg = load_config(None, CONFIGS[config])
+    for gap, seed in ((8.5, 3), (8.5, 4), (13.5, 5), (18.5, 6)):  # 8.5 m: collisions
+        fast, slow = _both(tmp_path, sc, cfg, method, seed, d_gap=gap)
+        assert fast == slow, (config, method, gap)
+
+
+def test_collisions_end_the_episode_alike(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+                                          ) -> None:
+    count = _Count(monkeypatch)
+    sc = load_scenario(SCENARIOS["hard_brake"])
+    cfg = load_config(None, PAPER_SETTINGS)  # a BLIND driver, warned by nobody
+    ends = []
+    for seed in range(3):
+        fast, slow = _both(tmp_path, sc, cfg, "none", seed, d_gap=8.5)
+        assert fast == slow
+        ends.append(run_episode(sc, cfg, make_method("none"), seed=seed, d_gap=8.5,
+                                record_steps=False).summary)
+    assert all(s.collided == 1 and s.collision_time < sc.duration for s in ends)
+    assert count.calls > 0
+
+
+def test_the_estimators_fallback_is_handed_back(tmp_path: Path,
+                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    """A likelihood so sharp that every mode's underflows: every step's correction falls back
+    to the initial belief, which the kernel leaves to the Python loop (after SUMO's step)."""
+    count = _Count(monkeypatch)
+    cfg = load_config(None, {**BLIND, "driver.likelihood_sigma": 1e-200,
+                             "estimator.outlier_weight": 0.0})
+    sc = load_scenario(SCENARIOS["hard_brake"])
+    fast, slow = _both(tmp_path, sc, cfg, "pomdp", 0, d_gap=13.5)
+    assert fast == slow
+    r = run_episode(sc, cfg, make_method("pomdp"), seed=0, d_gap=13.5)
+    assert r.summary.belief_fallbacks == len(r.steps) > 0
+    assert count.calls >= len(r.steps)  # once a step: each one handed back
+
+
+def test_without_recording_steps_the_same_rows(tmp_path: Path) -> None:
+    sc = load_scenario(SCENARIOS["cut_in"])
+    cfg = load_config(None, BLIND)
+    for method in ("none", "pomdp"):
+        a = run_episode(sc, cfg, make_method(method), seed=5, record_steps=False)
+        with segment.switched_off():
+            b = run_episode(sc, cfg, make_method(method), seed=5, record_steps=False)
+        assert repr(a.summary) == repr(b.summary) and a.decisions == b.decisions
+
+
+@pytest.mark.parametrize("overrides", [
+    {},  # warnsim's defaults: production sensors, the causal predictor, the AEB layer
+    {**PAPER_SETTINGS, "sensors.preset": "production"},
+    {**PAPER_SETTINGS, "aeb.independent": True},
+    {**PAPER_SETTINGS, "driver_monitoring.enabled": True},
+    {**PAPER_SETTINGS, "planner.predictor": "causal"},
+    {**PAPER_SETTINGS, "estimator.brake_decel_points": 5, "driver.preset": "literature"},
+], ids=["defaults", "sensors", "aeb_layer", "camera", "causal", "learns_driver"])
+def test_what_the_kernel_cannot_make_runs_in_python(overrides: dict[str, Any], tmp_path: Path,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    count = _Count(monkeypatch)
+    sc = load_scenario(SCENARIOS["hard_brake"])
+    cfg = load_config(None, overrides)
+    method = "pomdp" if overrides.get("planner.predictor") == "causal" else "none"
+    r = run_episode(sc, cfg, make_method(method), seed=0, d_gap=13.5)
+    assert count.calls == 0
+    with segment.switched_off():
+        assert _bytes(tmp_path, r) == _bytes(
+            tmp_path, run_episode(sc, cfg, make_method(method), seed=0, d_gap=13.5))
+
+
+def test_the_switch_and_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    count = _Count(monkeypatch)
+    sc = load_scenario(SCENARIOS["hard_brake"])
+    cfg = load_config(None, BLIND)
+    with segment.switched_off():
+        run_episode(sc, cfg, make_method("none"), seed=0, record_steps=False)
+    monkeypatch.setenv("WARNSIM_LOOP", "python")
+    run_episode(sc, cfg, make_method("none"), seed=0, record_steps=False)
+    assert count.calls == 0
+    monkeypatch.setenv("WARNSIM_LOOP", "compiled")
+    run_episode(sc, cfg, make_method("none"), seed=0, record_steps=False)
+    assert count.calls > 0
+    monkeypatch.setenv("WARNSIM_LOOP", "fast")
+    with pytest.raises(ConfigError, match=r"WARNSIM_LOOP.*allowed: compiled, python"):
+        run_episode(sc, cfg, make_method("none"), seed=0, record_steps=False)
+
+
+def test_a_vehicle_that_leaves_the_road_is_named_alike() -> None:
+    sc = load_scenario(SCENARIOS["hard_brake"]).with_gap(13.5)
+    long = dataclasses.replace(sc, duration=600.0)  # the ego drives off the end of the road
+    cfg = load_config(None, {**PAPER_SETTINGS, "driver.initial_mode": "safe"})
+    errors = []
+    for off in (False, True):
+        with pytest.raises(SumoError, match=r"vehicle\(s\) \w+ left the network at t = ") as exc:
+            if off:
+                with segment.switched_off():
+                    run_episode(long, cfg, make_method("none"), seed=0, record_steps=False)
+            else:
+                run_episode(long, cfg, make_method("none"), seed=0, record_steps=False)
+        errors.append(str(exc.value))
+    assert errors[0] == errors[1]
+
+
+def test_noise_ahead_is_the_drivers_own_stream() -> None:
+    """The draws the kernel takes ahead are those :meth:`GroundTruthDriver.act` takes one
+    block at a time, in the same order, across block boundaries."""
+    cfg = load_config(None, PAPER_SETTINGS)
+    model = DriverModel.from_config(cfg, 20.0, 0.1)
+
+    def driver() -> GroundTruthDriver:
+        return GroundTruthDriver.from_config(cfg, model, np.random.default_rng(7))
+
+    plain, ahead = driver(), driver()
+    want = []
+    for _ in range(3 * NOISE_BLOCK + 5):
+        i = plain._noise_at
+        if i >= len(plain._noise):
+            plain._noise, i = plain._rng_noise.standard_normal(NOISE_BLOCK), 0
+        plain._noise_at = i + 1
+        want.append(float(plain._noise[i]))
+    got: list[float] = []
+    for n in (3, NOISE_BLOCK, 1, 2 * NOISE_BLOCK + 1):
+        noise, at = ahead.noise_ahead(n)
+        assert len(noise) - at >= n
+        got += noise[at:at + n].tolist()
+        ahead.used_noise(at + n)
+    assert got == want[:len(got)] and len(got) == 3 * NOISE_BLOCK + 5
+
+
+def test_the_rewards_square_is_pythons(tmp_path: Path) -> None:
+    """The kernel squares the speed error with C's ``pow``, as Python's ``**`` does: on the
+    squares where ``pow(x, 2.0)`` and ``x * x`` differ in the last bit, its reward is
+    Python's (the paper's rule episode below met one before the kernel called ``pow``)."""
+    from numba import njit
+
+    @njit
+    def squares(fn: int, xs: np.ndarray, out: np.ndarray) -> None:
+        for i in range(xs.shape[0]):
+            out[i] = segment._c_call(fn, xs[i], 2.0)
+
+    xs = np.random.default_rng(1).uniform(-20.0, 20.0, 20_000)
+    want = np.array([x ** 2 for x in xs.tolist()])
+    assert (want != xs * xs).any()  # the products that differ are there
+    got = np.empty_like(xs)
+    squares(segment.c_pow_address(), xs, got)
+    assert got.tobytes() == want.tobytes()
+    cfg = load_config(None, {
+        **BLIND, "takeover.model": "reflex"})
+    fast, slow = _both(tmp_path, load_scenario(SCENARIOS["cut_in"]), cfg, "rule", 354028089,
+                       d_gap=13.5)
+    assert fast == slow
