@@ -15,7 +15,7 @@ import pytest
 
 from warnsim.bench import PAPER_SETTINGS
 from warnsim.config import ConfigError, load_config
-from warnsim.driver import NOISE_BLOCK, DriverModel, GroundTruthDriver
+from warnsim.driver import NOISE_BLOCK, UNIFORM_BLOCK, DriverModel, GroundTruthDriver
 from warnsim.episode import run_episode
 from warnsim.methods import make_method
 from warnsim.outputs import write_steps
@@ -123,8 +123,9 @@ def test_the_estimators_fallback_is_handed_back(tmp_path: Path,
     cfg = load_config(None, {**BLIND, "driver.likelihood_sigma": 1e-200,
                              "estimator.outlier_weight": 0.0})
     sc = load_scenario(SCENARIOS["hard_brake"])
-    fast, slow = _both(tmp_path, sc, cfg, "pomdp", 0, d_gap=13.5)
-    assert fast == slow
+    for method in ("pomdp", "none"):  # none: the kernel's own decisions between the handbacks
+        fast, slow = _both(tmp_path, sc, cfg, method, 0, d_gap=13.5)
+        assert fast == slow, method
     r = run_episode(sc, cfg, make_method("pomdp"), seed=0, d_gap=13.5)
     assert r.summary.belief_fallbacks == len(r.steps) > 0
     assert count.calls >= len(r.steps)  # once a step: each one handed back
@@ -194,6 +195,36 @@ def test_a_vehicle_that_leaves_the_road_is_named_alike() -> None:
     assert errors[0] == errors[1]
 
 
+def test_a_silent_method_runs_its_episode_in_one_call(tmp_path: Path,
+                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    """``none`` never warns: the kernel makes its decisions after the first (the driver's
+    transition draws, the estimator's predictions), so a whole episode is one call; a
+    subclass that decides for itself is asked at every decision."""
+    from warnsim.methods.simple import NoWarning
+    from warnsim.warning import WarningLevel
+
+    class Late(NoWarning):
+        def decide(self, obs: Any, belief: Any) -> WarningLevel:
+            return WarningLevel.voice if obs.t >= 2.0 else WarningLevel.none
+
+    count = _Count(monkeypatch)
+    sc = load_scenario(SCENARIOS["hard_brake"])
+    cfg = load_config(None, CONFIGS["paper"])  # a BLIND driver, whom the transitions move
+    r = run_episode(sc, cfg, make_method("none"), seed=4, d_gap=18.5)
+    steps = len(r.steps)  # to the collision
+    assert count.calls == 1 and len(r.decision_wall_ms) == (steps + 4) // 5
+    fast, slow = _both(tmp_path, sc, cfg, "none", 4, d_gap=18.5)
+    assert fast == slow
+    # (no warning leaves every mode unchanged, the configuration's rule: the kernel's draws
+    # keep the driver's transition stream where the Python loop's leave it)
+    count.calls = 0
+    late = run_episode(sc, cfg, Late(), seed=4, d_gap=18.5)
+    assert late.summary.n_voice > 0 and count.calls == sc.n_steps // 5
+    with segment.switched_off():
+        again = run_episode(sc, cfg, Late(), seed=4, d_gap=18.5)
+    assert _bytes(tmp_path, late) == _bytes(tmp_path, again)
+
+
 def test_noise_ahead_is_the_drivers_own_stream() -> None:
     """The draws the kernel takes ahead are those :meth:`GroundTruthDriver.act` takes one
     block at a time, in the same order, across block boundaries."""
@@ -218,6 +249,20 @@ def test_noise_ahead_is_the_drivers_own_stream() -> None:
         got += noise[at:at + n].tolist()
         ahead.used_noise(at + n)
     assert got == want[:len(got)] and len(got) == 3 * NOISE_BLOCK + 5
+    plain, ahead = driver(), driver()  # the transition stream's uniforms alike
+    want = []
+    for _ in range(2 * UNIFORM_BLOCK + 3):
+        i = plain._uniform_at
+        if i >= len(plain._uniforms):
+            plain._uniforms, i = plain._rng_transition.random(UNIFORM_BLOCK), 0
+        plain._uniform_at = i + 1
+        want.append(float(plain._uniforms[i]))
+    got = []
+    for n in (1, UNIFORM_BLOCK + 1, UNIFORM_BLOCK + 1):
+        uniforms, at = ahead.uniforms_ahead(n)
+        got += uniforms[at:at + n].tolist()
+        ahead.used_uniforms(at + n)
+    assert got == want
 
 
 def test_the_rewards_square_is_pythons(tmp_path: Path) -> None:
@@ -242,3 +287,24 @@ def test_the_rewards_square_is_pythons(tmp_path: Path) -> None:
     fast, slow = _both(tmp_path, load_scenario(SCENARIOS["cut_in"]), cfg, "rule", 354028089,
                        d_gap=13.5)
     assert fast == slow
+
+
+def test_a_seed_sequence_gives_the_drivers_generator() -> None:
+    """The episode hands the driver its seed sequence: the driver ``default_rng`` of it
+    gives, draw for draw, whatever the bit generator's kind."""
+    cfg = load_config(None, {**PAPER_SETTINGS, "driver.preset": "literature"})
+    model = DriverModel.from_config(cfg, 20.0, 0.1)
+
+    def draws(d: GroundTruthDriver) -> tuple[Any, ...]:
+        return (d.T_D, d.T_R, d.responds, d.model.a_decelerate,
+                d._rng_noise.standard_normal(5).tolist(), d._rng_transition.random(5).tolist())
+
+    for seed in (0, 7, 2**40):
+        by_seq = GroundTruthDriver.from_config(cfg, model, np.random.SeedSequence(seed))
+        by_rng = GroundTruthDriver.from_config(
+            cfg, model, np.random.default_rng(np.random.SeedSequence(seed)))
+        assert draws(by_seq) == draws(by_rng)
+    mt = [GroundTruthDriver.from_config(cfg, model, np.random.Generator(np.random.MT19937(3)))
+          for _ in range(2)]
+    assert draws(mt[0]) == draws(mt[1])
+    assert type(mt[0]._rng_noise.bit_generator) is np.random.MT19937

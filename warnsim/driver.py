@@ -206,13 +206,27 @@ UNIFORM_BLOCK = 32
 same numbers in the same order as single draws)."""
 
 
-def spawn(rng: np.random.Generator, n: int) -> list[np.random.Generator]:
+def spawn(rng: np.random.Generator | np.random.SeedSequence, n: int
+          ) -> list[np.random.Generator]:
     """``rng.spawn(n)``: the same children (its seed sequence's next ``n``, each seeding a bit
     generator of ``rng``'s kind), built directly (numpy's method costs 28 us for two, this
-    17 us: an episode spawns twice)."""
-    kind = type(rng.bit_generator)
-    return [np.random.Generator(kind(s))
-            for s in rng.bit_generator.seed_seq.spawn(n)]  # type: ignore[attr-defined]
+    17 us: an episode spawns twice). A :class:`~numpy.random.SeedSequence` stands for the
+    generator ``default_rng`` would build on it (its children's the same)."""
+    kind = _kind(rng)
+    return [np.random.Generator(kind(s)) for s in _seeds(rng).spawn(n)]
+
+
+def _kind(rng: np.random.Generator | np.random.SeedSequence) -> type[np.random.BitGenerator]:
+    """The bit generator's kind of ``rng`` (``default_rng``'s for a seed sequence)."""
+    return np.random.PCG64 if isinstance(rng, np.random.SeedSequence) else \
+        type(rng.bit_generator)
+
+
+def _seeds(rng: np.random.Generator | np.random.SeedSequence) -> np.random.SeedSequence:
+    """The seed sequence of ``rng`` (itself when it is one)."""
+    if isinstance(rng, np.random.SeedSequence):
+        return rng
+    return rng.bit_generator.seed_seq  # type: ignore[return-value]
 
 
 def gaussian_loglik(a: float | np.ndarray, means: np.ndarray, sigma: float) -> np.ndarray:
@@ -233,7 +247,8 @@ class GroundTruthDriver:
     """
 
     def __init__(self, model: DriverModel, transition: TransitionModel, mode: Mode,
-                 noise_sigma: float, rng: np.random.Generator) -> None:
+                 noise_sigma: float, rng: np.random.Generator | np.random.SeedSequence
+                 ) -> None:
         self.model = model
         self.transition = transition
         self.space = transition.space
@@ -254,12 +269,19 @@ class GroundTruthDriver:
         self.T_R = math.nan
 
     @classmethod
-    def from_config(cls, cfg: Config, model: DriverModel, rng: np.random.Generator
-                    ) -> GroundTruthDriver:
+    def from_config(cls, cfg: Config, model: DriverModel,
+                    rng: np.random.Generator | np.random.SeedSequence) -> GroundTruthDriver:
         """Draw this driver from the configured population (``cfg`` is the simulated
         drivers' configuration, :attr:`Config.truth_config`; ``model`` built from it): its
-        ``T_D`` and ``T_R``, whether it responds to warnings, its BRAKE deceleration."""
-        rng_pop, rng_rest = spawn(rng, 2)
+        ``T_D`` and ``T_R``, whether it responds to warnings, its BRAKE deceleration. A seed
+        sequence ``rng`` gives the driver of ``default_rng(rng)`` (without building it: the
+        episode's, :func:`spawn`)."""
+        kind = _kind(rng)
+        pop_seq, rest_seq = _seeds(rng).spawn(2)
+        rng_pop = np.random.Generator(kind(pop_seq))
+        # the second only spawns: its seed sequence stands for its generator (of the default
+        # kind, which spawn gives its children)
+        rng_rest = rest_seq if kind is np.random.PCG64 else np.random.Generator(kind(rest_seq))
         d = cfg.driver
         T_D = d.T_D.sample(rng_pop)
         T_R = d.T_R.sample(rng_pop)
@@ -367,6 +389,20 @@ class GroundTruthDriver:
     def used_noise(self, at: int) -> None:
         """The draws of :meth:`noise_ahead` were used up to ``at`` (the next one's index)."""
         self._noise_at = at
+
+    def uniforms_ahead(self, n: int) -> tuple[np.ndarray, int]:
+        """:meth:`noise_ahead` for the transition stream's uniforms (:meth:`warn`'s draws)."""
+        left = len(self._uniforms) - self._uniform_at
+        if left < n:
+            blocks = -(-(n - left) // UNIFORM_BLOCK)
+            self._uniforms = np.concatenate([self._uniforms[self._uniform_at:], *(
+                self._rng_transition.random(UNIFORM_BLOCK) for _ in range(blocks))])
+            self._uniform_at = 0
+        return self._uniforms, self._uniform_at
+
+    def used_uniforms(self, at: int) -> None:
+        """The uniforms of :meth:`uniforms_ahead` were used up to ``at``."""
+        self._uniform_at = at
 
     def advance(self) -> None:
         """Let the mode's clock run one step."""

@@ -51,13 +51,13 @@ from warnsim.driver import DriverModel, GroundTruthDriver, seconds_to_steps
 from warnsim.estimator import BeliefFilter
 from warnsim.methods import (
     EpisodeContext,
-    Observation,
     WarningMethod,
     as_log,
     as_warning,
     call_hook,
     check_method,
 )
+from warnsim.methods.base import make_observation
 from warnsim.metrics import episode_measures
 from warnsim.modes import ModeSpace
 from warnsim.rewards import trajectory_reward_scalar
@@ -307,10 +307,10 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     v_desire = cfg.reward.v_desire
     assert v_desire is not None  # resolve_config set it
     model = _driver_model(cfg, v_desire, dt)
-    rng = np.random.default_rng(np.random.SeedSequence(seed))
+    seeds = np.random.SeedSequence(seed)  # default_rng(seeds)'s streams, without it
     truth = cfg.truth_config
     truth_model = model if truth is cfg else _driver_model(truth, v_desire, dt)
-    driver = GroundTruthDriver.from_config(truth, truth_model, rng)
+    driver = GroundTruthDriver.from_config(truth, truth_model, seeds)
     nominal = ModeSpace.cached(seconds_to_steps(cfg.driver.T_D.nominal, dt),
                                seconds_to_steps(cfg.driver.T_R.nominal, dt))
     belief = BeliefFilter.from_config(cfg, model, nominal)
@@ -349,7 +349,8 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
         compiled = CompiledSteps.of(
             world, driver, belief, scenario.n_steps, record_steps,
             (v_desire, rp.w_v, rp.w_acc),
-            perceive is None and monitor is None and layer is None and not observes)
+            perceive is None and monitor is None and layer is None and not observes, every,
+            hasattr(method, "never_warns") and bool(call_hook(method, "never_warns")))
         n_steps = scenario.n_steps
         k = 0
         while k < n_steps:
@@ -372,8 +373,8 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             warning = WarningLevel.none
             decided = k % every == 0
             if decided:
-                obs = Observation(t, seen, pli, pgap, pv_lead, pttc,
-                                  driver.mode if method.oracle else None)
+                obs = make_observation(t, seen, pli, pgap, pv_lead, pttc,
+                                       driver.mode if method.oracle else None)
                 w0 = time.perf_counter()
                 warning = call_hook(method, "decide", obs, belief)
                 wall_ms.append((t, (time.perf_counter() - w0) * 1e3))
@@ -382,17 +383,21 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 if log is not None:
                     decisions.append({"t": t, **log, "chosen": warning.name})
                 driver.warn(warning)
-                belief.predict(warning)
+                if compiled is None or driver.aeb_active:  # else the kernel's first product
+                    belief.predict(warning)
                 world.show_warning(warning.name)
                 if warning is not WarningLevel.none:
                     tally.warned(warning, costs.of(warning.name), t, ttc)
             if compiled is not None and not driver.aeb_active:
                 # this step from the action on, and the steps to the next decision, in one call
-                k0 = k
+                k0 = k  # a silent method's decisions after this one are the kernel's too
                 how, k, tally.reward, a_before = compiled.run(
-                    k0, min(n_steps, (k0 // every + 1) * every), (li, gap, v_lead, ttc, a_lead),
-                    a_before, tally.reward)
+                    k0, n_steps if compiled.silent else min(n_steps, (k0 // every + 1) * every),
+                    (li, gap, v_lead, ttc, a_lead), a_before, tally.reward,
+                    int(warning) if decided else -1)
                 made = compiled.rows[k0:k]
+                if compiled.silent:  # its decisions in the kernel took no time of its own
+                    wall_ms += [(times[j], 0.0) for j in range(k0 + 1, k) if j % every == 0]
                 if record_steps:
                     labels = driver.space.labels
                     for j, row in enumerate(made.tolist(), k0):
@@ -403,7 +408,8 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                             gap=row[R_GAP],
                             rel_speed=row[R_EGO_V] - row[R_V_LEAD] if lj >= 0 else math.nan,
                             ttc=row[R_TTC], true_mode=labels[int(compiled.modes[j])],
-                            warning=warning.name if decided and j == k0 else "",
+                            warning=(warning.name if j == k0 else "none")
+                            if j % every == 0 else "",
                             belief=compiled.beliefs[j].copy()))
                 if k - k0 > 1:  # tally.sample's of the steps after the first
                     tally.gaps.extend(made[1:, R_GAP].tolist())

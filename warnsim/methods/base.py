@@ -46,6 +46,21 @@ class Observation:
     true_mode: Mode | None
 
 
+_new = object.__new__
+_set = object.__setattr__
+
+
+def make_observation(t: float, scene: Scene, leader_index: int, gap: float, v_lead: float,
+                     ttc: float, true_mode: Mode | None) -> Observation:
+    """``Observation(...)`` built without the frozen dataclass's ``__init__`` (one
+    ``object.__setattr__`` per field; the closed loop builds one at every decision): the
+    same object."""
+    obs = _new(Observation)
+    _set(obs, "__dict__", {"t": t, "scene": scene, "leader_index": leader_index, "gap": gap,
+                           "v_lead": v_lead, "ttc": ttc, "true_mode": true_mode})
+    return obs
+
+
 @dataclass(frozen=True)
 class EpisodeContext:
     """Everything fixed for one episode, handed to :meth:`WarningMethod.reset`."""
@@ -84,6 +99,13 @@ class WarningMethod(ABC):
         """The perceived scene at the start of every simulation step, decision or not, in
         order (the one the step's ``decide`` gets): the sensor stream a causal predictor
         filters."""
+
+    def never_warns(self) -> bool:
+        """Whether every ``decide`` of this method returns ``none`` whatever it is shown, and
+        ``last_decision`` ``None`` (asked after ``reset``): the episode may then make its
+        decisions without calling it (in one compiled call, :mod:`warnsim.sumo.segment`).
+        ``False`` unless a method says so."""
+        return False
 
     def observes_scenes(self) -> bool:
         """Whether :meth:`observe` does anything in this episode (asked after ``reset``): a

@@ -21,6 +21,11 @@ class NoWarning(WarningMethod):
     def decide(self, obs: Observation, belief: BeliefFilter) -> WarningLevel:
         return WarningLevel.none
 
+    def never_warns(self) -> bool:
+        """True, unless a subclass decides or logs otherwise."""
+        cls = type(self)
+        return cls.decide is NoWarning.decide and cls.last_decision is WarningMethod.last_decision
+
 
 class Schedule(WarningMethod):
     """Issues given warnings at given times, for tests and what-if studies.

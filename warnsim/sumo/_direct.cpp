@@ -68,6 +68,67 @@ bool resolve(void* lib, F& f, const char* name) {
     return f != nullptr;
 }
 
+// ws_read, or (light) without what the compiled loop does not read between two decisions:
+// every lateral speed, and the ego's acceleration and lateral position (its y).
+int64_t read_all(double* out, int64_t* lane, int64_t* edge, int64_t n_out, bool light) {
+    const int64_t n = static_cast<int64_t>(ids.size());
+    if (n_out != n) {  // buffers of another binding: writing would overrun them
+        error = "the buffers hold " + std::to_string(n_out) + " vehicles, the binding " +
+            std::to_string(n);
+        return -1;
+    }
+    int64_t bad = 0;
+    for (int64_t i = 0; i < n; ++i) {
+        const std::string& vid = ids[i];
+        try {
+            const double p = lane_position(vid);
+            out[2 * n + i] = speed(vid);
+            const bool all = !light || i > 0;  // the others' y and a are the loop's
+            if (all) out[3 * n + i] = acceleration(vid);
+            if (!light) out[4 * n + i] = lateral_speed(vid);
+            const double py = all ? lateral_lane_position(vid) : 0.0;
+            const int li = lane_index(vid);
+            lane[i] = li;
+            auto it = edge_index.find(road_id(vid));
+            if (it == edge_index.end()) {
+                edge[i] = -1;
+                ++bad;
+                continue;
+            }
+            const int64_t e = it->second;
+            if (li < 0 || li >= static_cast<int>(centres[e].size())) {
+                edge[i] = -3;
+                ++bad;
+                continue;
+            }
+            edge[i] = e;
+            out[i] = offsets[e] + p;
+            if (all) out[n + i] = centres[e][li] + py;
+        } catch (...) {  // libsumo's TraCIException: the vehicle is not in the simulation
+            edge[i] = -2;
+            ++bad;
+        }
+    }
+    return bad;
+}
+
+// ws_advance, with read_all's light read if asked.
+int64_t advance(double ego_speed, double* out, int64_t* lane, int64_t* edge, int64_t n_out,
+                bool light) {
+    if (n_out != static_cast<int64_t>(ids.size())) return read_all(out, lane, edge, n_out, light);
+    try {
+        set_speed(ids[0], ego_speed);
+        step(0.0);
+    } catch (const std::exception& exc) {
+        error = exc.what();
+        return -2;
+    } catch (...) {
+        error = "an exception that is not a std::exception";
+        return -2;
+    }
+    return read_all(out, lane, edge, n_out, light);
+}
+
 }  // namespace
 
 extern "C" {
@@ -113,44 +174,7 @@ void ws_bind(const char** vids, int64_t n, const char** edges, int64_t n_edges,
 // are offsets[e] + lane position and centres[e][lane] + lateral lane position, the sums
 // the Python read forms (one IEEE addition each). Returns how many vehicles were not read.
 int64_t ws_read(double* out, int64_t* lane, int64_t* edge, int64_t n_out) {
-    const int64_t n = static_cast<int64_t>(ids.size());
-    if (n_out != n) {  // buffers of another binding: writing would overrun them
-        error = "the buffers hold " + std::to_string(n_out) + " vehicles, the binding " +
-            std::to_string(n);
-        return -1;
-    }
-    int64_t bad = 0;
-    for (int64_t i = 0; i < n; ++i) {
-        const std::string& vid = ids[i];
-        try {
-            const double p = lane_position(vid);
-            out[2 * n + i] = speed(vid);
-            out[3 * n + i] = acceleration(vid);
-            out[4 * n + i] = lateral_speed(vid);
-            const double py = lateral_lane_position(vid);
-            const int li = lane_index(vid);
-            lane[i] = li;
-            auto it = edge_index.find(road_id(vid));
-            if (it == edge_index.end()) {
-                edge[i] = -1;
-                ++bad;
-                continue;
-            }
-            const int64_t e = it->second;
-            if (li < 0 || li >= static_cast<int>(centres[e].size())) {
-                edge[i] = -3;
-                ++bad;
-                continue;
-            }
-            edge[i] = e;
-            out[i] = offsets[e] + p;
-            out[n + i] = centres[e][li] + py;
-        } catch (...) {  // libsumo's TraCIException: the vehicle is not in the simulation
-            edge[i] = -2;
-            ++bad;
-        }
-    }
-    return bad;
+    return read_all(out, lane, edge, n_out, false);
 }
 
 // Set the ego's speed for the coming step, step SUMO and read the scene (ws_read's count);
@@ -158,18 +182,7 @@ int64_t ws_read(double* out, int64_t* lane, int64_t* edge, int64_t n_out) {
 // (ws_error says why).
 int64_t ws_advance(double ego_speed, double* out, int64_t* lane, int64_t* edge,
                    int64_t n_out) {
-    if (n_out != static_cast<int64_t>(ids.size())) return ws_read(out, lane, edge, n_out);
-    try {
-        set_speed(ids[0], ego_speed);
-        step(0.0);
-    } catch (const std::exception& exc) {
-        error = exc.what();
-        return -2;
-    } catch (...) {
-        error = "an exception that is not a std::exception";
-        return -2;
-    }
-    return ws_read(out, lane, edge, n_out);
+    return advance(ego_speed, out, lane, edge, n_out, false);
 }
 
 // The buffers ws_call's step reads the scene into (ws_read's; the binding's size).
@@ -184,11 +197,13 @@ void ws_buffers(double* out, int64_t* lane, int64_t* edge, int64_t n_out) {
 // of the binding (0: the ego):
 //   0: set its speed to x;  1: change it to lane int(x) for y s;  2: move it sideways by x m;
 //   3: set the ego's speed to x, step SUMO and read the scene into ws_buffers' buffers
-//      (ws_advance's count);
+//      (ws_advance's count); 5: the same with read_all's light read; 6: read_all's full read
+//      alone (after a light one);
 //   4: 1 when the ego is the collider or the victim of a collision of the last step, else 0.
 // -2 when SUMO refused the call (ws_error says why), -1 when the buffers are not the binding's.
 int64_t ws_call(int64_t op, int64_t i, double x, double y) {
-    if (op == 3) return ws_advance(x, bound_out, bound_lane, bound_edge, bound_n);
+    if (op == 3 || op == 5) return advance(x, bound_out, bound_lane, bound_edge, bound_n, op == 5);
+    if (op == 6) return read_all(bound_out, bound_lane, bound_edge, bound_n, false);
     if (bound_n != static_cast<int64_t>(ids.size()) || i < 0 || i >= bound_n) {
         error = "vehicle " + std::to_string(i) + " of a binding of " +
             std::to_string(ids.size());

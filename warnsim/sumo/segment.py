@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from warnsim import _jit
+from warnsim import _jit, numpy_loops
 from warnsim._jit import njit
 from warnsim.driver import _driver_action, _py_max
 from warnsim.estimator import PAIRWISE_BLOCK, _filter_step
@@ -49,8 +49,10 @@ if TYPE_CHECKING:
 LOOPS = ("compiled", "python")
 """What ``WARNSIM_LOOP`` may ask for (unset: ``compiled`` wherever it serves)."""
 
-OP_SPEED, OP_LANE, OP_SUBLANE, OP_STEP, OP_COLLIDED = range(5)
-"""``ws_call``'s operations (``_direct.cpp``)."""
+OP_SPEED, OP_LANE, OP_SUBLANE, OP_STEP, OP_COLLIDED, OP_STEP_LIGHT, OP_READ = range(7)
+"""``ws_call``'s operations (``_direct.cpp``): a step whose scene the Python loop does not
+read is read light (without the lateral speeds, the ego's acceleration and y), and read
+whole again where the loop ends early."""
 
 DONE, COLLIDED, HANDED_BACK, REFUSED, FAILED = range(5)
 """How :func:`run_steps` ended: every step made; the ego collided in the last step made
@@ -191,8 +193,8 @@ class Driver(NamedTuple):
     """The ground-truth driver (:class:`~warnsim.driver.GroundTruthDriver`)."""
 
     state: np.ndarray
-    """``(2,)`` int64: its mode (an index into its mode space), the next noise draw's index;
-    written."""
+    """``(3,)`` int64: its mode (an index into its mode space), the next noise draw's index,
+    the next transition uniform's index; written."""
     a_prev: np.ndarray
     """``(1,)``: its last action (m/s^2, the jerk limit's start); written."""
     noise: np.ndarray
@@ -204,8 +206,18 @@ class Driver(NamedTuple):
     """Its mode space's behaviour code of each mode."""
     advance: np.ndarray
     """Its mode space's mode one step later of each mode."""
-    numbers: tuple
-    """Its model's numbers (:data:`~warnsim.driver.MODEL_FIELDS`)."""
+    numbers: np.ndarray
+    """Its model's numbers (:data:`~warnsim.driver.MODEL_FIELDS`; an array: the dispatcher
+    types one array faster than 13 floats, :func:`_numbers` makes the kernels' tuple)."""
+    uniforms: np.ndarray
+    """Its transition stream's uniforms
+    (:meth:`~warnsim.driver.GroundTruthDriver.uniforms_ahead`)."""
+    cumulative: np.ndarray
+    """``(warnings, n, n)``: its transition model's cumulative rows (inverse-CDF sampling)."""
+    last: np.ndarray
+    """``(warnings, n)`` int64: each row's last outcome of positive probability."""
+    responds: bool
+    """Whether text, voice and alarm reach it (a take-over reaches everyone)."""
 
 
 class Filter(NamedTuple):
@@ -225,10 +237,13 @@ class Filter(NamedTuple):
     """The nominal mode space's behaviour codes, advance and last delays."""
     advance_matrix: np.ndarray
     """``(m, m)``: the nominal mode space's advance matrix."""
-    numbers: tuple
-    """The estimator's model's numbers (:data:`~warnsim.driver.MODEL_FIELDS`)."""
-    lik: tuple
-    """The likelihood's std and numbers (:func:`~warnsim.estimator._log_weights`')."""
+    numbers: np.ndarray
+    """The estimator's model's numbers (:data:`~warnsim.driver.MODEL_FIELDS`, an array)."""
+    lik: np.ndarray
+    """The likelihood's std and numbers (:func:`~warnsim.estimator._log_weights`', an
+    array)."""
+    transitions: np.ndarray
+    """``(warnings, m, m)``: the estimator's transition matrices (``T(., w)``, eq. 6)."""
 
 
 class ScriptSet(NamedTuple):
@@ -266,6 +281,9 @@ class Carry(NamedTuple):
     """The acceleration SUMO applied in the step before (m/s^2)."""
     reward: float
     """The episode's reward so far."""
+    warning: int
+    """The warning decided at the first step, whose prediction (eq. 6) the kernel makes
+    first (``belief @ transitions[warning]``, numpy's product); -1: none decided."""
 
 
 class Episode(NamedTuple):
@@ -286,6 +304,20 @@ class Episode(NamedTuple):
     ``keep_beliefs``)."""
     keep_beliefs: bool
     """Whether to write ``beliefs``."""
+    every: int
+    """Steps between two decisions."""
+    silent: bool
+    """The method never warns (:meth:`~warnsim.methods.WarningMethod.never_warns`): the
+    kernel makes its decisions after the first, each ``none`` -- the driver's transition draw
+    and the estimator's prediction (:meth:`~warnsim.driver.GroundTruthDriver.warn`,
+    :meth:`~warnsim.estimator.BeliefFilter.predict`)."""
+
+
+@njit(helper=True)
+def _numbers(m: np.ndarray) -> tuple[float, float, float, float, float, float, float, float,
+                                     float, float, float, float, float]:
+    """The tuple of :data:`~warnsim.driver.MODEL_FIELDS` the kernels take, from its array."""
+    return (m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8], m[9], m[10], m[11], m[12])
 
 
 @njit
@@ -312,7 +344,9 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
     lanes, edges, length, width = world.lanes, world.edges, world.length, world.width
     centres, starts = world.centres, world.starts
     state, a_prev, noise, sigma = driver.state, driver.a_prev, driver.noise, driver.sigma
-    behaviour, advance, numbers = driver.behaviour, driver.advance, driver.numbers
+    behaviour, advance, numbers = driver.behaviour, driver.advance, _numbers(driver.numbers)
+    f_numbers, lik = _numbers(filt.numbers), (filt.lik[0], filt.lik[1], filt.lik[2],
+                                              filt.lik[3], filt.lik[4])
     beliefs, just_expired, which = filt.beliefs, filt.just_expired, filt.which
     man, n_man, st, owner = scripts.man, scripts.n_man, scripts.states, scripts.owner
     lc_duration, ego_lane = scripts.lane_change_duration, scripts.ego_lane
@@ -321,6 +355,10 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
     li, gap, v_lead, ttc, a_lead = carry.leader, carry.gap, carry.v_lead, carry.ttc, \
         carry.a_lead
     a_before, total = carry.a_before, carry.reward
+    if carry.warning >= 0:  # BeliefFilter.predict's product, numpy's own loop
+        numpy_loops.vecmat(beliefs[which[0]], filt.transitions[carry.warning],
+                           beliefs[1 - which[0]], filt.work)
+        which[0] = 1 - which[0]
     traj = ok.Trajectories(buf[0:1, 1:], buf[2:3, 1:], length)
     for k in range(k0, k_end):
         ego_s, v = buf[0, 0], buf[2, 0]
@@ -329,6 +367,19 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
             li, gap, v_lead, ttc, a_lead = leader_ttc(
                 buf[0, 1:], buf[1, 1:], length, width, buf[2, 1:], buf[3, 1:],
                 (ego_s, ego_lane_y, lane_width, v))
+            if ep.silent and k % ep.every == 0:  # a decision: none
+                u = driver.uniforms[state[2]]  # GroundTruthDriver.warn's draw, then its sample
+                state[2] += 1
+                if driver.responds:
+                    row_c = driver.cumulative[0, state[0]]
+                    j = 0
+                    while j < row_c.shape[0] and row_c[j] <= u:  # bisect_right
+                        j += 1
+                    last = driver.last[0, state[0]]
+                    state[0] = j if j <= last else last  # min(j, last)
+                numpy_loops.vecmat(beliefs[which[0]], filt.transitions[0],
+                                   beliefs[1 - which[0]], filt.work)
+                which[0] = 1 - which[0]
         mode = state[0]
         draw = sigma * noise[state[1]]
         state[1] += 1
@@ -360,7 +411,8 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
                 return FAILED, k, total, a_before
             if _ws_call(fn, OP_SPEED, j, st[r, ok.S_SPEED], 0.0) < 0:
                 return FAILED, k, total, a_before
-        bad = _ws_call(fn, OP_STEP, 0, v_next, 0.0)
+        light = k < k_end - 1  # the loop's last step is read whole: the scene the Python's
+        bad = _ws_call(fn, OP_STEP_LIGHT if light else OP_STEP, 0, v_next, 0.0)
         if bad < 0:
             return FAILED, k, total, a_before
         collided = _ws_call(fn, OP_COLLIDED, 0, 0.0, 0.0)
@@ -370,16 +422,21 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
             return REFUSED, k + 1, total, a_before
         a_applied = (buf[2, 0] - v) / dt  # as SUMO measured it
         row[R_A_APPLIED] = a_applied
+        if light and collided == 1 and _ws_call(fn, OP_READ, 0, 0.0, 0.0) != 0:
+            return FAILED, k + 1, total, a_before  # (the read's errors were the step's)
         if not math.isfinite(a_applied):
+            if light and collided != 1 and _ws_call(fn, OP_READ, 0, 0.0, 0.0) != 0:
+                return FAILED, k + 1, total, a_before
             return HANDED_BACK, k + 1, total, a_before
         nxt = 1 - cur
         for i in range(just_expired.shape[0]):
             just_expired[i] = 0.0
         top = _filter_step((beliefs[cur], beliefs[nxt], just_expired), filt.scratch,
                            filt.work, filt.space, filt.advance_matrix,
-                           (a_applied, v, gap, v_lead, a_lead, a_before), filt.numbers,
-                           filt.lik)
+                           (a_applied, v, gap, v_lead, a_lead, a_before), f_numbers, lik)
         if not math.isfinite(top):  # the estimator's fallback: the Python loop's
+            if light and collided != 1 and _ws_call(fn, OP_READ, 0, 0.0, 0.0) != 0:
+                return FAILED, k + 1, total, a_before
             return HANDED_BACK, k + 1, total, a_before
         which[0] = nxt
         a_before = a_applied
@@ -428,7 +485,8 @@ class CompiledSteps:
     (:meth:`run`)."""
 
     def __init__(self, world: SumoWorld, driver: GroundTruthDriver, belief: BeliefFilter,
-                 n_steps: int, record: bool, reward: tuple[float, float, float]) -> None:
+                 n_steps: int, record: bool, reward: tuple[float, float, float], every: int,
+                 silent: bool) -> None:
         reader = world._direct
         assert reader is not None
         self.world, self.driver, self.belief, self.reader = world, driver, belief, reader
@@ -440,7 +498,7 @@ class CompiledSteps:
         self._beliefs = np.zeros((2, m))
         self._which = np.zeros(1, dtype=np.int64)
         self._just_expired = np.zeros(m)
-        self._state = np.zeros(2, dtype=np.int64)
+        self._state = np.zeros(3, dtype=np.int64)
         self._a_prev = np.zeros(1)
         self.rows = np.zeros((n_steps, len(ROW_FIELDS)))
         """Every step's :data:`ROW_FIELDS` the kernel made."""
@@ -448,16 +506,25 @@ class CompiledSteps:
         """Every step's driver mode the kernel made (an index into the driver's space)."""
         self.beliefs = np.zeros((n_steps if record else 1, m))
         """With ``record``: every step's belief the kernel made (before its correction)."""
-        self._episode = (*reward, self.rows, self.modes, self.beliefs, record)
+        self._episode = (*reward, self.rows, self.modes, self.beliefs, record, every, silent)
         self._world = (reader.call, _POW[0], float(world.dt), float(sc.lane_width), reader.out,
                        reader.lane, reader.edge, world._len, world._wid, reader.centres,
                        reader.starts)
         space, model = driver.space, driver.model
         self._space = space
-        self._driver = (space.behaviour, space.advance, model.numbers)
+        self._driver = (space.behaviour, space.advance, np.array(model.numbers))
+        transition = driver.transition
+        self._sampling = (transition._cumulative, transition._last.astype(np.int64),
+                          bool(driver.responds))
+        self.every = every
+        self.silent = silent
+        """Whether the kernel makes the decisions after a call's first (the method never
+        warns): a call then runs to the episode's end."""
         self._filter = (self._beliefs, self._just_expired, self._which, belief._scratch,
                         belief._work, belief._space_arrays, belief.space.advance_matrix,
-                        belief.model.numbers, (float(belief.sigma), *belief._lik))
+                        np.array(belief.model.numbers),
+                        np.array([float(belief.sigma), *belief._lik]),
+                        belief.transition.matrices)
         self._scripts = (man, n_man, self._states, owner, float(sc.duration) + 1.0,
                          int(sc.ego.lane))
         self._mode = driver.mode  # the driver's mode last read back, and its index
@@ -465,15 +532,16 @@ class CompiledSteps:
 
     @classmethod
     def of(cls, world: SumoWorld, driver: GroundTruthDriver, belief: BeliefFilter,
-           n_steps: int, record: bool, reward: tuple[float, float, float], plain: bool
-           ) -> CompiledSteps | None:
+           n_steps: int, record: bool, reward: tuple[float, float, float], plain: bool,
+           every: int, silent: bool) -> CompiledSteps | None:
         """The binding of this episode, or ``None`` where its steps need the Python loop
         (``plain``: exact perception, no camera, no independent AEB layer, no per-step
-        ``observe``; the rest is read here: the direct read, the paper's filter)."""
+        ``observe``; the rest is read here: the direct read, the paper's filter); ``every``:
+        the steps between two decisions; ``silent``: the method never warns."""
         if (not plain or world._direct is None or not enabled() or belief.joint is not None
                 or belief._work is None or len(belief.space) > PAIRWISE_BLOCK):
             return None
-        return cls(world, driver, belief, n_steps, record, reward)
+        return cls(world, driver, belief, n_steps, record, reward, every, silent)
 
     def refused(self) -> BaseException:
         """The error of a call SUMO refused in :func:`run_steps` (:data:`FAILED`): libsumo's,
@@ -482,17 +550,19 @@ class CompiledSteps:
         return world._lost(world.api.TraCIException(self.reader.error()))
 
     def run(self, k0: int, k_end: int, first: tuple[int, float, float, float, float],
-            a_before: float, total: float) -> tuple[int, int, float, float]:
+            a_before: float, total: float, warning: int) -> tuple[int, int, float, float]:
         """Steps ``k0`` .. ``k_end - 1`` in the kernel (:func:`run_steps`; ``first``: step
         ``k0``'s leader, ``a_before``: the acceleration applied in the step before, ``total``:
-        the reward so far), the driver, the belief, the scripts and the world's clock brought
+        the reward so far, ``warning``: the one decided at ``k0``, whose prediction the kernel
+        makes, or -1), the driver, the belief, the scripts and the world's clock brought
         up to date after it: ``(how it ended, the next step, the reward, a_before)``. With
         :data:`HANDED_BACK` the belief is the one the last step's correction starts from."""
         driver, belief, state, states = self.driver, self.belief, self._state, self._states
         noise, at = driver.noise_ahead(k_end - k0)
+        uniforms, u_at = driver.uniforms_ahead((k_end - k0) // self.every + 1)
         mode = driver.mode
         state[0] = self._mode_index if mode is self._mode else self._space.index[mode]
-        state[1] = at
+        state[1], state[2] = at, u_at
         self._a_prev[0] = driver.a_prev
         self._beliefs[0] = belief.belief
         self._which[0] = 0
@@ -500,12 +570,14 @@ class CompiledSteps:
             s = runner.state
             states[r] = (s.index, 1.0 if s.running else 0.0, s.began, s.speed)
         how, k_next, total, a_before = run_steps(
-            k0, k_end, (*first, a_before, total), self._world,
-            (state, self._a_prev, noise, float(driver.noise_sigma), *self._driver), self._filter,
+            k0, k_end, (*first, a_before, total, warning), self._world,
+            (state, self._a_prev, noise, float(driver.noise_sigma), *self._driver, uniforms,
+             *self._sampling), self._filter,
             self._scripts, self._episode)
         self._mode_index = int(state[0])
         driver.mode = self._mode = self._space.modes[self._mode_index]
         driver.used_noise(int(state[1]))
+        driver.used_uniforms(int(state[2]))
         driver.a_prev = float(self._a_prev[0])
         belief.belief = self._beliefs[int(self._which[0])].copy()
         if how in (DONE, COLLIDED):  # else the Python loop's correction sets it
