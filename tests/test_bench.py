@@ -12,7 +12,7 @@ import pytest
 from warnsim import numpy_loops
 from warnsim.bench import bench_episode, bench_planner
 from warnsim.cli import main
-from warnsim.sumo import direct
+from warnsim.sumo import direct, segment
 from warnsim.sumo import shared as sumo_shared
 from warnsim.warning import WarningLevel
 
@@ -53,10 +53,14 @@ def test_bench_episode_measures_what_it_names() -> None:
     assert sumo_shared.SharedSimulation.current is None  # released for the bare SUMO runs
     assert res["scene_read"] == direct.status()  # which read the episodes used
     # the estimator's step both ways, 20 episodes each (at least 20, alternating)
-    for key in ("estimator_one_call", "estimator_two_calls"):
+    for key in ("estimator_one_call", "estimator_two_calls", "loop_compiled", "loop_python"):
         assert res[key]["n"] == 20
         _ordered(res[key])
     assert res["estimator_one_call"]["available"] == (numpy_loops.loops() is not None)
+    assert res["loop_compiled"]["available"] == (segment.enabled()
+                                                 and direct.status() == "direct")
+    assert res["ttc"]["n"] == 2  # the rounds without a pomdp episode
+    assert res["ttc_vs_sumo_steps"] == res["ttc"]["p50_ms"] / steps
 
 
 def test_bench_planner_reports_the_oracle_alone(capsys) -> None:  # type: ignore[no-untyped-def]

@@ -24,7 +24,7 @@ from warnsim import _jit, aeb, modes
 from warnsim.planner import delay_kernel, kernel, oracle_kernel
 from warnsim.scenario.spec import VehicleType
 from warnsim.script import ScriptState
-from warnsim.sumo import segment
+from warnsim.sumo import segment_kernel
 
 ROOT = Path(__file__).resolve().parents[1]
 MAX_POSITIONAL = 8
@@ -96,7 +96,7 @@ def _check_columns(module: ModuleType, fields: tuple[str, ...], prefix: str) -> 
     (oracle_kernel, oracle_kernel.VTYPE_FIELDS, "V_"),
     (oracle_kernel, oracle_kernel.TYPES, ""),
     (kernel, kernel.PARAM_FIELDS, "P_"),
-    (segment, segment.ROW_FIELDS, "R_"),
+    (segment_kernel, segment_kernel.ROW_FIELDS, "R_"),
 ], ids=["manoeuvre", "runner_state", "vehicle_type", "manoeuvre_type", "spine_params",
         "segment_rows"])
 def test_column_constants_match_their_field_list(module: ModuleType, fields: tuple[str, ...],
@@ -180,8 +180,9 @@ def test_named_tuples_document_every_field() -> None:
               oracle_kernel.Candidates, oracle_kernel.Scripts, oracle_kernel.Road,
               oracle_kernel.Trajectories, oracle_kernel.Step, delay_kernel.DelayModel,
               delay_kernel.SpineValues, delay_kernel.Packets, delay_kernel.Unobserved,
-              delay_kernel.Credit, segment.World, segment.Driver, segment.Filter,
-              segment.ScriptSet, segment.Carry, segment.Episode]
+              delay_kernel.Credit, segment_kernel.World, segment_kernel.Driver,
+              segment_kernel.Filter, segment_kernel.ScriptSet, segment_kernel.Carry,
+              segment_kernel.Episode]
     for nt in tuples:
         assert nt.__doc__ and not nt.__doc__.startswith(nt.__name__ + "(")
         src = inspect.getsource(nt)

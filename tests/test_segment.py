@@ -20,7 +20,7 @@ from warnsim.episode import run_episode
 from warnsim.methods import make_method
 from warnsim.outputs import write_steps
 from warnsim.scenario import load_scenario
-from warnsim.sumo import direct, segment
+from warnsim.sumo import direct, segment, segment_kernel
 from warnsim.sumo.launch import SumoError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -274,13 +274,13 @@ def test_the_rewards_square_is_pythons(tmp_path: Path) -> None:
     @njit
     def squares(fn: int, xs: np.ndarray, out: np.ndarray) -> None:
         for i in range(xs.shape[0]):
-            out[i] = segment._c_call(fn, xs[i], 2.0)
+            out[i] = segment_kernel._c_call(fn, xs[i], 2.0)
 
     xs = np.random.default_rng(1).uniform(-20.0, 20.0, 20_000)
     want = np.array([x ** 2 for x in xs.tolist()])
     assert (want != xs * xs).any()  # the products that differ are there
     got = np.empty_like(xs)
-    squares(segment.c_pow_address(), xs, got)
+    squares(segment_kernel.c_pow_address(), xs, got)
     assert got.tobytes() == want.tobytes()
     cfg = load_config(None, {
         **BLIND, "takeover.model": "reflex"})

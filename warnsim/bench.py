@@ -27,80 +27,6 @@ def _stats(times_s: list[float]) -> dict[str, float]:
             "min_ms": float(a.min()), "n": len(a)}
 
 
-class _BareSumo:
-    """The bare-SUMO floor in a process of its own (libsumo runs one simulation per process,
-    and this one is kept by the episodes): ``run()`` times one start, ``steps`` steps and
-    close there, so that a bare episode can be measured between two warnsim episodes.
-    ``sim_time`` is SUMO's clock at the last close: the floor ran the steps it claims."""
-
-    def __init__(self, args: list[str], steps: int,
-                 vehicles: tuple[tuple[str, str, str, str, str, str], ...] | None = None
-                 ) -> None:
-        import multiprocessing
-
-        ctx = multiprocessing.get_context("spawn")
-        self._conn, child = ctx.Pipe()
-        target, extra = (_bare_worker, ()) if vehicles is None else (_steps_worker, (vehicles,))
-        self._proc = ctx.Process(target=target, args=(child, args, steps, *extra), daemon=True)
-        self._proc.start()
-
-    sim_time: float = float("nan")
-
-    def run(self) -> float:
-        self._conn.send("run")
-        elapsed, self.sim_time = self._conn.recv()
-        return float(elapsed)
-
-    def __enter__(self) -> _BareSumo:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self._conn.send("stop")
-        self._proc.join(timeout=30)
-
-
-def _bare_worker(conn: Any, args: list[str], steps: int) -> None:
-    import libsumo
-
-    while conn.recv() == "run":
-        t0 = time.perf_counter()
-        libsumo.start(args)
-        for _ in range(steps):
-            libsumo.simulationStep()
-        sim_time = libsumo.simulation.getTime()
-        libsumo.close()
-        conn.send((time.perf_counter() - t0, sim_time))
-
-
-def _steps_worker(conn: Any, args: list[str], steps: int,
-                  vehicles: tuple[tuple[str, str, str, str, str, str], ...]) -> None:
-    """SUMO's own share of an episode in a shared simulation, as warnsim's episodes run in
-    one (:class:`warnsim.sumo.shared.SharedSimulation`): SUMO started once, then each run
-    adds the episode's vehicles (id, route, type, lane, position, speed), steps ``steps``
-    times (the insertion step first) and removes them -- no start, no Python logic."""
-    import libsumo
-
-    libsumo.start(args)
-    while conn.recv() == "run":
-        t0 = time.perf_counter()
-        for vid, route, vtype, lane, pos, speed in vehicles:
-            libsumo.vehicle.add(vid, route, vtype, depart="now", departLane=lane,
-                                departPos=pos, departSpeed=speed)
-        start = libsumo.simulation.getTime()
-        libsumo.simulationStep()  # the insertion step
-        if libsumo.vehicle.getIDCount() != len(vehicles):
-            raise RuntimeError(f"SUMO inserted {libsumo.vehicle.getIDCount()} of "
-                               f"{len(vehicles)} vehicles")
-        for _ in range(steps - 1):
-            libsumo.simulationStep()
-        ran = libsumo.simulation.getTime() - start
-        for vid, *_ in vehicles:
-            libsumo.vehicle.remove(vid)
-        libsumo.simulationStep()  # the removal
-        conn.send((time.perf_counter() - t0, ran))
-    libsumo.close()
-
-
 def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     """Wall time of one 8 s hard_brake episode (13.5 m) with ``--method none``, every episode
     with :data:`PAPER_SETTINGS` (the oracle, exact perception: comparable across commits).
@@ -122,9 +48,14 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     time over libsumo's;
     ``curved_full``, ``merge_full``: a SAFE driver's episode on the curved road and on the
     merge (``sumo_scenarios/curved/``, ``merge/``; the merge's 10 s, three edges);
-    ``estimator_one_call``, ``estimator_two_calls``: the full episode with the estimator's
-    step in one compiled call (:mod:`warnsim.numpy_loops`) and in two around numpy's calls,
-    alternating.
+    ``estimator_one_call``, ``estimator_two_calls``: the full episode in the Python loop with
+    the estimator's step in one compiled call (:mod:`warnsim.numpy_loops`) and in two around
+    numpy's calls, alternating; ``loop_compiled``, ``loop_python``: the full episode with the
+    steps between decisions in one compiled call (:mod:`warnsim.sumo.segment`; ``none`` never
+    warns, so its whole episode is one call) and in the Python loop, alternating; ``ttc``:
+    the full episode with ``--method ttc``, which decides in Python at each of its 16
+    decisions (run with the pomdp ones, ``ttc_vs_sumo_steps``: the compiled loop's cost for a
+    method that decides).
     """
     import libsumo
 
@@ -133,6 +64,8 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     from warnsim.episode import run_episode
     from warnsim.methods import make_method
     from warnsim.scenario import load_scenario
+    from warnsim.sumo import direct, segment
+    from warnsim.sumo.floor import BareSumo
     from warnsim.sumo.shared import release_shared
     from warnsim.sumo.world import SumoWorld
 
@@ -168,11 +101,12 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     episodes(prior, "pomdp", warmup)
     full: list[float] = []
     pomdp: list[float] = []
+    ttc: list[float] = []
     floor: list[float] = []
     stepping: list[float] = []
     full_collided = 0
-    with _BareSumo(args, sc.n_steps + 1) as bare, \
-            _BareSumo(shared_args, sc.n_steps + 1, vehicles) as steps:
+    with BareSumo(args, sc.n_steps + 1) as bare, \
+            BareSumo(shared_args, sc.n_steps + 1, vehicles) as steps:
         bare.run()  # the insertion step, then the episode's
         steps.run()
         for i in range(n):  # one of each in turn: a slow spell of the machine slows them all
@@ -183,8 +117,11 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
             stepping.append(steps.run())
             if i % 2 == 0:
                 pomdp += episodes(prior, "pomdp", 1, keep_collided=False, seed0=i // 2)[0]
+            else:
+                ttc += episodes(safe, "ttc", 1, seed0=i // 2)[0]
     out["full"] = {**_stats(full), "steps": sc.n_steps, "collided": full_collided}
     out["pomdp"] = _stats(pomdp)
+    out["ttc"] = _stats(ttc)
     out["bare_sumo"] = {**_stats(floor), "sim_time_s": bare.sim_time}
     out["sumo_steps"] = {**_stats(stepping), "sim_time_s": steps.sim_time}
     blind, r = episodes(load_config(None, PAPER_SETTINGS), "none", n, skip=warmup)
@@ -198,12 +135,21 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
         out[label] = {**_stats(times), "steps": other.n_steps}
     one_call: list[float] = []
     two_calls: list[float] = []
+    compiled: list[float] = []
+    python: list[float] = []
     for i in range(max(20, n // 2)):  # the estimator's step: one compiled call, or two
-        one_call += episodes(safe, "none", 1, seed0=i)[0]
-        with numpy_loops.switched_off():
-            two_calls += episodes(safe, "none", 1, seed0=i)[0]
+        with segment.switched_off():  # (in the Python loop: the kernel's needs the one)
+            one_call += episodes(safe, "none", 1, seed0=i)[0]
+            with numpy_loops.switched_off():
+                two_calls += episodes(safe, "none", 1, seed0=i)[0]
+        compiled += episodes(safe, "none", 1, seed0=i)[0]  # the steps: the kernel's or Python's
+        with segment.switched_off():
+            python += episodes(safe, "none", 1, seed0=i)[0]
     out["estimator_one_call"] = {**_stats(one_call), "available": numpy_loops.loops() is not None}
     out["estimator_two_calls"] = _stats(two_calls)
+    out["loop_compiled"] = {**_stats(compiled), "available": segment.enabled()
+                            and direct.status() == "direct"}
+    out["loop_python"] = _stats(python)
     out["traci_full"] = _stats(episodes(safe, "none", max(10, n // 10), skip=2,
                                         backend="traci")[0])
     out["traci_vs_libsumo"] = out["traci_full"]["p50_ms"] / out["full"]["p50_ms"]
@@ -222,9 +168,8 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
     out["pomdp_vs_bare_sumo"] = out["pomdp"]["p50_ms"] / out["bare_sumo"]["p50_ms"]
     out["none_vs_sumo_steps"] = out["full"]["p50_ms"] / out["sumo_steps"]["p50_ms"]
     out["pomdp_vs_sumo_steps"] = out["pomdp"]["p50_ms"] / out["sumo_steps"]["p50_ms"]
+    out["ttc_vs_sumo_steps"] = out["ttc"]["p50_ms"] / out["sumo_steps"]["p50_ms"]
     out["fresh_vs_shared"] = out["fresh_full"]["p50_ms"] / out["full"]["p50_ms"]
-    from warnsim.sumo import direct
-
     out["scene_read"] = direct.status()
     return out
 
@@ -427,6 +372,8 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                               "sumo_steps_p50_ms": res["sumo_steps"]["p50_ms"],
                               "none_vs_sumo_steps": res["none_vs_sumo_steps"],
                               "pomdp_vs_sumo_steps": res["pomdp_vs_sumo_steps"],
+                              "ttc_p50_ms": res["ttc"]["p50_ms"],
+                              "ttc_vs_sumo_steps": res["ttc_vs_sumo_steps"],
                               "curved_full_p50_ms": res["curved_full"]["p50_ms"],
                               "merge_full_p50_ms": res["merge_full"]["p50_ms"],
                               "traci_full_p50_ms": res["traci_full"]["p50_ms"],
@@ -435,6 +382,8 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                               "estimator_one_call_p50_ms": res["estimator_one_call"]["p50_ms"],
                               "estimator_two_calls_p50_ms":
                                   res["estimator_two_calls"]["p50_ms"],
+                              "loop_compiled_p50_ms": res["loop_compiled"]["p50_ms"],
+                              "loop_python_p50_ms": res["loop_python"]["p50_ms"],
                               "scene_read": res["scene_read"]}))
         else:
             f, b, s = res["full"], res["blind"], res["sumo_start"]
@@ -444,16 +393,21 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
                   f"p90 {f['p90_ms']:.2f} ms, min {f['min_ms']:.2f} ms "
                   f"({res['episodes_per_s_full']:.0f} episodes/s on one core)")
             print(f"  the scene read: {res['scene_read']}")
+            comp, py = res["loop_compiled"], res["loop_python"]
+            print(f"  the steps between decisions in one compiled call (available: "
+                  f"{comp['available']}): full p50 {comp['p50_ms']:.2f} ms, in the Python loop: "
+                  f"{py['p50_ms']:.2f} ms")
             one, two = res["estimator_one_call"], res["estimator_two_calls"]
-            print(f"  the estimator's step in one compiled call (numpy's loops in it; "
-                  f"available: {one['available']}): full p50 {one['p50_ms']:.2f} ms, in two "
-                  f"calls around numpy's: {two['p50_ms']:.2f} ms")
+            print(f"  in the Python loop, the estimator's step in one compiled call (numpy's "
+                  f"loops in it; available: {one['available']}): full p50 {one['p50_ms']:.2f} "
+                  f"ms, in two calls around numpy's: {two['p50_ms']:.2f} ms")
             print(f"  BLIND driver (ends at collision): p50 {b['p50_ms']:.2f} ms")
             print(f"  SUMO start+close alone: p50 {s['p50_ms']:.2f} ms; the full episode with a "
                   f"SUMO of its own (no shared simulation): p50 {res['fresh_full']['p50_ms']:.2f}"
                   f" ms, {res['fresh_vs_shared']:.2f}x")
             print(f"  pomdp episode (the paper's prior, not colliding): p50 "
-                  f"{res['pomdp']['p50_ms']:.2f} ms")
+                  f"{res['pomdp']['p50_ms']:.2f} ms; ttc (deciding in Python every 0.5 s): "
+                  f"{res['ttc']['p50_ms']:.2f} ms")
             print(f"  bare SUMO (start, the same {sc_steps(res)} steps, close; no Python "
                   f"logic): p50 {res['bare_sumo']['p50_ms']:.2f} ms")
             print(f"  none_vs_bare_sumo {res['none_vs_bare_sumo']:.2f}, pomdp_vs_bare_sumo "
@@ -461,7 +415,8 @@ def run(what: str, as_json: bool, n: int | None = None) -> int:
             print(f"  SUMO's own stepping in a shared simulation (add the vehicles, the same "
                   f"steps, remove them; no start): p50 {res['sumo_steps']['p50_ms']:.2f} ms; "
                   f"none_vs_sumo_steps {res['none_vs_sumo_steps']:.2f}, pomdp_vs_sumo_steps "
-                  f"{res['pomdp_vs_sumo_steps']:.2f}")
+                  f"{res['pomdp_vs_sumo_steps']:.2f}, ttc_vs_sumo_steps "
+                  f"{res['ttc_vs_sumo_steps']:.2f}")
             print(f"  the full episode on the curved road: p50 "
                   f"{res['curved_full']['p50_ms']:.2f} ms; the merge ("
                   f"{res['merge_full']['steps']} steps): {res['merge_full']['p50_ms']:.2f} ms")

@@ -1,17 +1,13 @@
-"""The closed loop's steps between two decisions in one compiled call.
+"""The closed loop's steps between two decisions in one compiled call: an episode's binding.
 
 Between two decisions an episode's step is a dozen small calls -- the leader and its TTC,
 the driver's action, the scripted vehicles' commands, SUMO's step and the scene's read, the
 estimator's correction, the reward -- each cheap, together about 25 us of Python a step
-against SUMO's 10 (``warnsim bench episode``). :func:`run_steps` makes them in one numba
-call: the same compiled kernels the Python loop calls (:func:`warnsim.scene.leader_ttc`,
-the driver's :func:`~warnsim.driver._driver_action`, the estimator's
-:func:`~warnsim.estimator._filter_step`, the scripts' compiled mirror
-:func:`~warnsim.planner.oracle_kernel._script_step`) in the same order on the same floats, and
-SUMO through ``_direct.cpp``'s ``ws_call`` (the scripted vehicles' commands, the ego's speed,
-the step and the read, the ego's collision) -- the calls the Python loop makes through
-libsumo, to the same C++ functions. So an episode gives the same bytes either way (tested:
-``tests/test_segment.py`` runs episodes of every kind both ways).
+against SUMO's 10 (``warnsim bench episode``). The kernel
+(:func:`~warnsim.sumo.segment_kernel.run_steps`) makes them in one numba call, with the same
+kernels and the same C++ functions as the Python loop, so an episode gives the same bytes
+either way (tested: ``tests/test_segment.py`` runs episodes of every kind both ways);
+:class:`CompiledSteps` binds an episode's world, driver, estimator and scripts to it.
 
 It serves an episode whose every step the kernel can make (:meth:`CompiledSteps.of`): the
 direct read (no SUMO traffic of its own, libsumo in this process), exact perception, no
@@ -26,39 +22,47 @@ loop after SUMO's step, with what that step's rest needs. ``WARNSIM_LOOP=python`
 from __future__ import annotations
 
 import contextlib
-import math
 import os
 from collections.abc import Iterator
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from warnsim import _jit, numpy_loops
-from warnsim._jit import njit
-from warnsim.driver import _driver_action, _py_max
-from warnsim.estimator import PAIRWISE_BLOCK, _filter_step
+from warnsim import _jit
+from warnsim.estimator import PAIRWISE_BLOCK
 from warnsim.planner import oracle_kernel as ok
-from warnsim.scene import leader_ttc
 from warnsim.script import ScriptState
+from warnsim.sumo.segment_kernel import (
+    COLLIDED,
+    DONE,
+    FAILED,
+    HANDED_BACK,
+    R_A_APPLIED,
+    R_A_LEAD,
+    R_ACTION,
+    R_EGO_S,
+    R_EGO_V,
+    R_GAP,
+    R_LEADER,
+    R_TTC,
+    R_V_LEAD,
+    REFUSED,
+    ROW_FIELDS,
+    c_pow_address,
+    run_steps,
+)
 
 if TYPE_CHECKING:
     from warnsim.driver import GroundTruthDriver
     from warnsim.estimator import BeliefFilter
     from warnsim.sumo.world import SumoWorld
 
+__all__ = ["COLLIDED", "DONE", "FAILED", "HANDED_BACK", "LOOPS", "REFUSED", "ROW_FIELDS",
+           "R_ACTION", "R_A_APPLIED", "R_A_LEAD", "R_EGO_S", "R_EGO_V", "R_GAP", "R_LEADER",
+           "R_TTC", "R_V_LEAD", "CompiledSteps", "enabled", "switched_off"]
+
 LOOPS = ("compiled", "python")
 """What ``WARNSIM_LOOP`` may ask for (unset: ``compiled`` wherever it serves)."""
-
-OP_SPEED, OP_LANE, OP_SUBLANE, OP_STEP, OP_COLLIDED, OP_STEP_LIGHT, OP_READ = range(7)
-"""``ws_call``'s operations (``_direct.cpp``): a step whose scene the Python loop does not
-read is read light (without the lateral speeds, the ego's acceleration and y), and read
-whole again where the loop ends early."""
-
-DONE, COLLIDED, HANDED_BACK, REFUSED, FAILED = range(5)
-"""How :func:`run_steps` ended: every step made; the ego collided in the last step made
-(that step complete); the last step's rest is the Python loop's (SUMO stepped: the belief's
-fallback); SUMO lost a vehicle in the last step (the read's ``bad`` count); a call failed
-(``ws_call``'s code: the reader's :meth:`~warnsim.sumo.direct.DirectReader.error` says why)."""
 
 _switched_off = False
 
@@ -85,367 +89,6 @@ def enabled() -> bool:
         raise ConfigError("the environment", "WARNSIM_LOOP",
                           f"is {asked!r}; allowed: {', '.join(LOOPS)} (or unset)")
     return _jit.JIT_ENABLED and asked != "python" and not _switched_off
-
-
-def _call_intrinsic() -> Any:
-    """numba's intrinsic that calls ``ws_call`` by its address: ``call(fn, op, i, x, y)``
-    (int64, int64, int64, float64, float64) -> int64."""
-    from llvmlite import ir
-    from numba.core import types
-    from numba.extending import intrinsic
-
-    @intrinsic
-    def call(typingctx: Any, fn: Any, op: Any, i: Any, x: Any, y: Any) -> Any:
-        sig = types.int64(types.int64, types.int64, types.int64, types.float64, types.float64)
-
-        def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
-            i64, f64 = ir.IntType(64), ir.DoubleType()
-            fnty = ir.FunctionType(i64, [i64, i64, f64, f64])
-            target = builder.inttoptr(values[0], fnty.as_pointer())
-            return builder.call(target, list(values[1:]))
-
-        return sig, codegen
-
-    return call
-
-
-def _pow_intrinsic() -> Any:
-    """numba's intrinsic that calls a C ``double f(double, double)`` by its address:
-    ``call(fn, x, y)``. The reward squares the speed error with C's ``pow`` as Python's
-    ``**`` does (``pow(x, 2.0)`` differs from ``x * x`` in the last bit of about one square in
-    a thousand); numba's own ``**`` multiplies, and LLVM turns a ``pow`` it recognises into
-    that product, so the kernel calls the C library's by its address."""
-    from llvmlite import ir
-    from numba.core import types
-    from numba.extending import intrinsic
-
-    @intrinsic
-    def call(typingctx: Any, fn: Any, x: Any, y: Any) -> Any:
-        sig = types.float64(types.int64, types.float64, types.float64)
-
-        def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
-            f64 = ir.DoubleType()
-            fnty = ir.FunctionType(f64, [f64, f64])
-            target = builder.inttoptr(values[0], fnty.as_pointer())
-            return builder.call(target, list(values[1:]))
-
-        return sig, codegen
-
-    return call
-
-
-def c_pow_address() -> int:
-    """The address of the C library's ``pow``, the one Python's ``float ** float`` calls."""
-    import ctypes
-
-    return int(ctypes.cast(ctypes.CDLL(None).pow, ctypes.c_void_p).value or 0)
-
-
-if _jit.JIT_ENABLED:
-    _ws_call = _call_intrinsic()
-    _c_call = _pow_intrinsic()
-else:  # pragma: no cover - run_steps is not called without compilation
-    def _ws_call(fn: int, op: int, i: int, x: float, y: float) -> int:
-        raise RuntimeError("ws_call is called from the compiled loop only")
-
-    def _c_call(fn: int, x: float, y: float) -> float:
-        raise RuntimeError("C functions are called from the compiled loop only")
-
-
-ROW_FIELDS = ("gap", "ego_v", "v_lead", "a_applied", "ego_s", "action", "leader", "ttc",
-              "a_lead")
-"""The columns of :func:`run_steps`' per-step rows: what the Python loop keeps of a step (the
-true gap, m; the ego's speed and its leader's, m/s; the acceleration SUMO applied, the
-driver's action and the leader's acceleration, m/s^2; the ego's position, m; the leader's
-index in the scene, -1: none; the TTC, s)."""
-(R_GAP, R_EGO_V, R_V_LEAD, R_A_APPLIED, R_EGO_S, R_ACTION, R_LEADER, R_TTC,
- R_A_LEAD) = range(len(ROW_FIELDS))
-
-
-class World(NamedTuple):
-    """SUMO's side of the kernel: how to call it and the buffers its reads fill."""
-
-    call: int
-    """The address of ``_direct.cpp``'s ``ws_call``."""
-    pow: int
-    """The address of the C library's ``pow`` (:func:`c_pow_address`)."""
-    dt: float
-    """The step (s)."""
-    lane_width: float
-    """The scenario's lane width (m): who is in the ego's path."""
-    buf: np.ndarray
-    """``(5, n + 1)``: the direct read's s, y, v, a and lateral speed, the ego first."""
-    lanes: np.ndarray
-    """``(n + 1,)`` int64: each vehicle's lane index."""
-    edges: np.ndarray
-    """``(n + 1,)`` int64: each vehicle's edge (an index into the route frame's)."""
-    length: np.ndarray
-    """``(n,)``: the others' lengths (m)."""
-    width: np.ndarray
-    """``(n,)``: the others' widths (m)."""
-    centres: np.ndarray
-    """Every edge's lane centres (m), one after the other."""
-    starts: np.ndarray
-    """int64: where each edge's lane centres start in ``centres``."""
-
-
-class Driver(NamedTuple):
-    """The ground-truth driver (:class:`~warnsim.driver.GroundTruthDriver`)."""
-
-    state: np.ndarray
-    """``(3,)`` int64: its mode (an index into its mode space), the next noise draw's index,
-    the next transition uniform's index; written."""
-    a_prev: np.ndarray
-    """``(1,)``: its last action (m/s^2, the jerk limit's start); written."""
-    noise: np.ndarray
-    """Its noise stream's standard normal draws
-    (:meth:`~warnsim.driver.GroundTruthDriver.noise_ahead`)."""
-    sigma: float
-    """The action noise's std (m/s^2)."""
-    behaviour: np.ndarray
-    """Its mode space's behaviour code of each mode."""
-    advance: np.ndarray
-    """Its mode space's mode one step later of each mode."""
-    numbers: np.ndarray
-    """Its model's numbers (:data:`~warnsim.driver.MODEL_FIELDS`; an array: the dispatcher
-    types one array faster than 13 floats, :func:`_numbers` makes the kernels' tuple)."""
-    uniforms: np.ndarray
-    """Its transition stream's uniforms
-    (:meth:`~warnsim.driver.GroundTruthDriver.uniforms_ahead`)."""
-    cumulative: np.ndarray
-    """``(warnings, n, n)``: its transition model's cumulative rows (inverse-CDF sampling)."""
-    last: np.ndarray
-    """``(warnings, n)`` int64: each row's last outcome of positive probability."""
-    responds: bool
-    """Whether text, voice and alarm reach it (a take-over reaches everyone)."""
-
-
-class Filter(NamedTuple):
-    """The estimator (:class:`~warnsim.estimator.BeliefFilter`, the paper's filter)."""
-
-    beliefs: np.ndarray
-    """``(2, m)``: the belief and the next one, in turn; written."""
-    just_expired: np.ndarray
-    """``(m,)``: the last correction's expired DELAY mass; written."""
-    which: np.ndarray
-    """``(1,)`` int64: the row of ``beliefs`` that is the belief; written."""
-    scratch: np.ndarray
-    """``(3, m)``: :func:`~warnsim.estimator._filter_step`'s scratch."""
-    work: np.ndarray
-    """:func:`~warnsim.numpy_loops.work_array`: numpy's loops."""
-    space: tuple
-    """The nominal mode space's behaviour codes, advance and last delays."""
-    advance_matrix: np.ndarray
-    """``(m, m)``: the nominal mode space's advance matrix."""
-    numbers: np.ndarray
-    """The estimator's model's numbers (:data:`~warnsim.driver.MODEL_FIELDS`, an array)."""
-    lik: np.ndarray
-    """The likelihood's std and numbers (:func:`~warnsim.estimator._log_weights`', an
-    array)."""
-    transitions: np.ndarray
-    """``(warnings, m, m)``: the estimator's transition matrices (``T(., w)``, eq. 6)."""
-
-
-class ScriptSet(NamedTuple):
-    """The scripted vehicles' runners (:class:`~warnsim.scripted.Scripts`), as the oracle's
-    compiled mirror of them takes them (:mod:`warnsim.planner.oracle_kernel`)."""
-
-    man: np.ndarray
-    """``(R, M, len(MAN_FIELDS))``: each script's manoeuvre rows (padded)."""
-    n_man: np.ndarray
-    """``(R,)`` int64: how many of a script's rows are manoeuvres."""
-    states: np.ndarray
-    """``(R, len(STATE_FIELDS))``: each runner's state; written."""
-    owner: np.ndarray
-    """``(R,)`` int64: each runner's vehicle (its index in the direct read: the ego is 0)."""
-    lane_change_duration: float
-    """How long SUMO is given for a lane change (s)."""
-    ego_lane: int
-    """The ego's lane (a cut-in's target)."""
-
-
-class Carry(NamedTuple):
-    """What the first step brings from the Python loop."""
-
-    leader: int
-    """Its leader's index in the scene (-1: none)."""
-    gap: float
-    """Its true gap (m)."""
-    v_lead: float
-    """Its leader's speed (m/s)."""
-    ttc: float
-    """Its true TTC (s)."""
-    a_lead: float
-    """Its leader's acceleration (m/s^2)."""
-    a_before: float
-    """The acceleration SUMO applied in the step before (m/s^2)."""
-    reward: float
-    """The episode's reward so far."""
-    warning: int
-    """The warning decided at the first step, whose prediction (eq. 6) the kernel makes
-    first (``belief @ transitions[warning]``, numpy's product); -1: none decided."""
-
-
-class Episode(NamedTuple):
-    """The episode's reward weights and what the kernel keeps of each step."""
-
-    v_desire: float
-    """The reward's desired speed (m/s)."""
-    w_v: float
-    """The reward's speed weight."""
-    w_acc: float
-    """The reward's acceleration weight."""
-    rows: np.ndarray
-    """``(n_steps, len(ROW_FIELDS))``: each step's values; written."""
-    modes: np.ndarray
-    """``(n_steps,)`` int64: each step's driver mode; written."""
-    beliefs: np.ndarray
-    """``(n_steps, m)``: each step's belief, before its correction (written with
-    ``keep_beliefs``)."""
-    keep_beliefs: bool
-    """Whether to write ``beliefs``."""
-    every: int
-    """Steps between two decisions."""
-    silent: bool
-    """The method never warns (:meth:`~warnsim.methods.WarningMethod.never_warns`): the
-    kernel makes its decisions after the first, each ``none`` -- the driver's transition draw
-    and the estimator's prediction (:meth:`~warnsim.driver.GroundTruthDriver.warn`,
-    :meth:`~warnsim.estimator.BeliefFilter.predict`)."""
-
-
-@njit(helper=True)
-def _numbers(m: np.ndarray) -> tuple[float, float, float, float, float, float, float, float,
-                                     float, float, float, float, float]:
-    """The tuple of :data:`~warnsim.driver.MODEL_FIELDS` the kernels take, from its array."""
-    return (m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8], m[9], m[10], m[11], m[12])
-
-
-@njit
-def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
-              driver_fields: tuple, filter_fields: tuple, script_fields: tuple,
-              episode_fields: tuple) -> tuple[int, int, float, float]:
-    """Steps ``k0`` to ``k_end - 1`` of an episode, as :func:`warnsim.episode.run_episode`
-    makes them: step ``k0`` from its action on (its leader and its decision are the Python
-    loop's: :class:`Carry`), the others whole.
-
-    The ``*_fields``: the fields of a :class:`Carry`, a :class:`World`, a :class:`Driver`, a
-    :class:`Filter`, a :class:`ScriptSet` and an :class:`Episode`, as plain tuples (numba's
-    dispatcher types a named tuple by its class and field names on every call, a plain tuple
-    by its items alone: :func:`~warnsim.planner.oracle_kernel.oracle_trajectories`).
-
-    Returns ``(how it ended, the next step, the episode's reward, a_before)`` (``a_before``:
-    the acceleration applied in the last step made whole): ``how`` one of :data:`DONE` ...
-    :data:`FAILED`; with :data:`HANDED_BACK` the last step made (``next - 1``) had SUMO's
-    step, not its rest."""
-    carry, world, driver = Carry(*carry_fields), World(*world_fields), Driver(*driver_fields)
-    filt, scripts = Filter(*filter_fields), ScriptSet(*script_fields)
-    ep = Episode(*episode_fields)
-    fn, dt, lane_width, buf = world.call, world.dt, world.lane_width, world.buf
-    lanes, edges, length, width = world.lanes, world.edges, world.length, world.width
-    centres, starts = world.centres, world.starts
-    state, a_prev, noise, sigma = driver.state, driver.a_prev, driver.noise, driver.sigma
-    behaviour, advance, numbers = driver.behaviour, driver.advance, _numbers(driver.numbers)
-    f_numbers, lik = _numbers(filt.numbers), (filt.lik[0], filt.lik[1], filt.lik[2],
-                                              filt.lik[3], filt.lik[4])
-    beliefs, just_expired, which = filt.beliefs, filt.just_expired, filt.which
-    man, n_man, st, owner = scripts.man, scripts.n_man, scripts.states, scripts.owner
-    lc_duration, ego_lane = scripts.lane_change_duration, scripts.ego_lane
-    v_desire, w_v, w_acc, rows, modes = ep.v_desire, ep.w_v, ep.w_acc, ep.rows, ep.modes
-    belief_rows, keep_beliefs = ep.beliefs, ep.keep_beliefs
-    li, gap, v_lead, ttc, a_lead = carry.leader, carry.gap, carry.v_lead, carry.ttc, \
-        carry.a_lead
-    a_before, total = carry.a_before, carry.reward
-    if carry.warning >= 0:  # BeliefFilter.predict's product, numpy's own loop
-        numpy_loops.vecmat(beliefs[which[0]], filt.transitions[carry.warning],
-                           beliefs[1 - which[0]], filt.work)
-        which[0] = 1 - which[0]
-    traj = ok.Trajectories(buf[0:1, 1:], buf[2:3, 1:], length)
-    for k in range(k0, k_end):
-        ego_s, v = buf[0, 0], buf[2, 0]
-        if k > k0:
-            ego_lane_y = centres[starts[edges[0]] + lanes[0]]
-            li, gap, v_lead, ttc, a_lead = leader_ttc(
-                buf[0, 1:], buf[1, 1:], length, width, buf[2, 1:], buf[3, 1:],
-                (ego_s, ego_lane_y, lane_width, v))
-            if ep.silent and k % ep.every == 0:  # a decision: none
-                u = driver.uniforms[state[2]]  # GroundTruthDriver.warn's draw, then its sample
-                state[2] += 1
-                if driver.responds:
-                    row_c = driver.cumulative[0, state[0]]
-                    j = 0
-                    while j < row_c.shape[0] and row_c[j] <= u:  # bisect_right
-                        j += 1
-                    last = driver.last[0, state[0]]
-                    state[0] = j if j <= last else last  # min(j, last)
-                numpy_loops.vecmat(beliefs[which[0]], filt.transitions[0],
-                                   beliefs[1 - which[0]], filt.work)
-                which[0] = 1 - which[0]
-        mode = state[0]
-        draw = sigma * noise[state[1]]
-        state[1] += 1
-        a = _driver_action(v, gap, v_lead, a_lead, a_prev[0], behaviour[mode], draw, numbers)
-        a_prev[0] = a
-        v_next = _py_max(0.0, v + a * dt)
-        cur = which[0]
-        row = rows[k]
-        row[R_GAP], row[R_EGO_V], row[R_V_LEAD], row[R_EGO_S] = gap, v, v_lead, ego_s
-        row[R_ACTION], row[R_LEADER], row[R_TTC], row[R_A_LEAD] = a, li, ttc, a_lead
-        modes[k] = mode
-        if keep_beliefs:
-            for i in range(beliefs.shape[1]):
-                belief_rows[k, i] = beliefs[cur, i]
-        t = k * dt
-        step = ok.Step(0, t, dt, ego_s, v)
-        for r in range(n_man.shape[0]):  # the scripted vehicles' commands, in order
-            j = owner[r]
-            lane = ok._script_step(man[r], n_man[r], st[r], j - 1, ego_lane, traj, step)
-            idx = int(st[r, ok.S_INDEX])
-            shift = 0.0
-            if idx < n_man[r] and st[r, ok.S_RUNNING] > 0.0 and \
-                    int(man[r, idx, ok.M_TYPE]) == ok.LANE_OFFSET:  # this step's sideways move
-                shift = ok._offset_shift(man[r, idx, ok.M_OFFSET], man[r, idx, ok.M_DURATION],
-                                         t - st[r, ok.S_BEGAN], dt)
-            if lane >= 0 and _ws_call(fn, OP_LANE, j, float(lane), lc_duration) < 0:
-                return FAILED, k, total, a_before
-            if shift != 0.0 and _ws_call(fn, OP_SUBLANE, j, shift, 0.0) < 0:
-                return FAILED, k, total, a_before
-            if _ws_call(fn, OP_SPEED, j, st[r, ok.S_SPEED], 0.0) < 0:
-                return FAILED, k, total, a_before
-        light = k < k_end - 1  # the loop's last step is read whole: the scene the Python's
-        bad = _ws_call(fn, OP_STEP_LIGHT if light else OP_STEP, 0, v_next, 0.0)
-        if bad < 0:
-            return FAILED, k, total, a_before
-        collided = _ws_call(fn, OP_COLLIDED, 0, 0.0, 0.0)
-        if collided < 0:
-            return FAILED, k + 1, total, a_before
-        if bad > 0:
-            return REFUSED, k + 1, total, a_before
-        a_applied = (buf[2, 0] - v) / dt  # as SUMO measured it
-        row[R_A_APPLIED] = a_applied
-        if light and collided == 1 and _ws_call(fn, OP_READ, 0, 0.0, 0.0) != 0:
-            return FAILED, k + 1, total, a_before  # (the read's errors were the step's)
-        if not math.isfinite(a_applied):
-            if light and collided != 1 and _ws_call(fn, OP_READ, 0, 0.0, 0.0) != 0:
-                return FAILED, k + 1, total, a_before
-            return HANDED_BACK, k + 1, total, a_before
-        nxt = 1 - cur
-        for i in range(just_expired.shape[0]):
-            just_expired[i] = 0.0
-        top = _filter_step((beliefs[cur], beliefs[nxt], just_expired), filt.scratch,
-                           filt.work, filt.space, filt.advance_matrix,
-                           (a_applied, v, gap, v_lead, a_lead, a_before), f_numbers, lik)
-        if not math.isfinite(top):  # the estimator's fallback: the Python loop's
-            if light and collided != 1 and _ws_call(fn, OP_READ, 0, 0.0, 0.0) != 0:
-                return FAILED, k + 1, total, a_before
-            return HANDED_BACK, k + 1, total, a_before
-        which[0] = nxt
-        a_before = a_applied
-        state[0] = advance[mode]
-        # trajectory_reward_scalar's: Python's ** is C's pow
-        total += -w_v * _c_call(world.pow, v - v_desire, 2.0) - w_acc * (a_applied * a_applied)
-        if collided == 1:
-            return COLLIDED, k + 1, total, a_before
-    return DONE, k_end, total, a_before
 
 
 def _scripts_of(world: SumoWorld) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
