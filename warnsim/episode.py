@@ -68,7 +68,6 @@ from warnsim.sensors import Perception, perception_is_ideal
 from warnsim.sumo.launch import sumo_output_args
 from warnsim.sumo.segment import (
     DONE,
-    FAILED,
     HANDED_BACK,
     R_A_APPLIED,
     R_A_LEAD,
@@ -79,7 +78,6 @@ from warnsim.sumo.segment import (
     R_LEADER,
     R_TTC,
     R_V_LEAD,
-    REFUSED,
     CompiledSteps,
 )
 from warnsim.sumo.world import SumoWorld
@@ -415,10 +413,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                     tally.gaps.extend(made[1:, R_GAP].tolist())
                     tally.speeds.extend(made[1:, R_EGO_V].tolist())
                     tally.lead_speeds.extend(made[1:, R_V_LEAD].tolist())
-                if how == REFUSED:
-                    world._direct_scene(1)  # raises: the vehicle SUMO lost
-                if how == FAILED:
-                    raise compiled.refused()
+                compiled.raise_for(how)  # a vehicle SUMO lost, a call it refused
                 tally.accels.extend(made[:len(made) - (how == HANDED_BACK), R_A_APPLIED].tolist())
                 scene = world.buffered_scene()
                 if how == DONE:

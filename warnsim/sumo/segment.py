@@ -13,10 +13,11 @@ It serves an episode whose every step the kernel can make (:meth:`CompiledSteps.
 direct read (no SUMO traffic of its own, libsumo in this process), exact perception, no
 driver-monitoring camera, no independent AEB layer, a method without a per-step ``observe``,
 the paper's filter (no belief over the driver's BRAKE deceleration); and it runs while the
-AEB does not brake. A step it cannot finish -- the belief has no finite weight (the
-estimator's fallback), SUMO refused a call or lost a vehicle -- it hands back to the Python
-loop after SUMO's step, with what that step's rest needs. ``WARNSIM_LOOP=python`` (or
-:func:`switched_off`) runs every step in Python.
+AEB does not brake. A step whose belief has no finite weight (the estimator's fallback) it
+hands back to the Python loop after SUMO's step, with what that step's rest needs; a call
+SUMO refused or a vehicle it lost ends the episode with the Python loop's error
+(:meth:`CompiledSteps.raise_for`). ``WARNSIM_LOOP=python`` (or :func:`switched_off`) runs
+every step in Python.
 """
 
 from __future__ import annotations
@@ -186,11 +187,15 @@ class CompiledSteps:
             return None
         return cls(world, driver, belief, n_steps, record, reward, every, silent)
 
-    def refused(self) -> BaseException:
-        """The error of a call SUMO refused in :func:`run_steps` (:data:`FAILED`): libsumo's,
-        with SUMO's message, as the same call through libsumo raises it."""
+    def raise_for(self, how: int) -> None:
+        """Raise the error of a call that ended :data:`REFUSED` (the vehicle SUMO lost, named
+        as the Python loop's read names it) or :data:`FAILED` (the call SUMO refused:
+        libsumo's error with SUMO's message, as the same call through libsumo raises it)."""
         world = self.world
-        return world._lost(world.api.TraCIException(self.reader.error()))
+        if how == REFUSED:
+            world._direct_scene(1)  # raises
+        if how == FAILED:
+            raise world._lost(world.api.TraCIException(self.reader.error()))
 
     def run(self, k0: int, k_end: int, first: tuple[int, float, float, float, float],
             a_before: float, total: float, warning: int) -> tuple[int, int, float, float]:
