@@ -7,6 +7,7 @@ the episodes it leaves to the Python loop; the errors of a vehicle that leaves t
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 from typing import Any
 
@@ -91,13 +92,16 @@ def test_every_road_and_script_gives_the_same_bytes(name: str, tmp_path: Path,
 
 @pytest.mark.parametrize("config", list(CONFIGS))
 @pytest.mark.parametrize("method", ["none", "rule", "mdp", "pomdp", "pomdp_delay"])
-def test_every_method_and_driver_gives_the_same_bytes(config: str, method: str, tmp_path: Path
-                                                      ) -> None:
+def test_every_method_and_driver_gives_the_same_bytes(config: str, method: str, tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    count = _Count(monkeypatch)
     sc = load_scenario(SCENARIOS["hard_brake"])
     cfg = load_config(None, CONFIGS[config])
     for gap, seed in ((8.5, 3), (8.5, 4), (13.5, 5), (18.5, 6)):  # 8.5 m: collisions
+        before = count.calls
         fast, slow = _both(tmp_path, sc, cfg, method, seed, d_gap=gap)
         assert fast == slow, (config, method, gap)
+        assert count.calls > before, (config, method, gap)  # the kernel made its steps
 
 
 def test_collisions_end_the_episode_alike(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
@@ -129,6 +133,43 @@ def test_the_estimators_fallback_is_handed_back(tmp_path: Path,
     r = run_episode(sc, cfg, make_method("pomdp"), seed=0, d_gap=13.5)
     assert r.summary.belief_fallbacks == len(r.steps) > 0
     assert count.calls >= len(r.steps)  # once a step: each one handed back
+
+
+def test_a_call_that_ends_early_leaves_the_whole_scene(monkeypatch: pytest.MonkeyPatch
+                                                        ) -> None:
+    """A call that ends at a collision or hands a step back ends on a step it read light (no
+    lateral speeds, the ego's a and y): it reads that scene whole again, which the Python loop
+    then builds its scene from (a fresh read gives the same scene, field by field)."""
+    run = segment.CompiledSteps.run
+    ends: list[int] = []
+
+    def checked(steps: Any, *args: Any) -> Any:
+        out = run(steps, *args)
+        if out[0] in (segment.COLLIDED, segment.HANDED_BACK):
+            ends.append(out[0])
+            kept = steps.world.buffered_scene()
+            _same_scene(kept, steps.world.scene())  # scene(): the direct read, whole
+        return out
+
+    monkeypatch.setattr(segment.CompiledSteps, "run", checked)
+    sc = load_scenario(SCENARIOS["swerving"])  # lateral speeds that are not 0
+    blind = load_config(None, PAPER_SETTINGS)
+    for seed in range(3):
+        run_episode(load_scenario(SCENARIOS["hard_brake"]), blind, make_method("none"),
+                    seed=seed, d_gap=8.5, record_steps=False)
+    sharp = load_config(None, {**BLIND, "driver.likelihood_sigma": 1e-200,
+                               "estimator.outlier_weight": 0.0})
+    run_episode(sc, sharp, make_method("none"), seed=0, record_steps=False)
+    assert segment.COLLIDED in ends and segment.HANDED_BACK in ends
+
+
+def _same_scene(a: Any, b: Any) -> None:
+    for key, x in vars(a).items():
+        y = vars(b)[key]
+        if isinstance(x, np.ndarray):
+            assert x.tobytes() == y.tobytes(), key
+        else:
+            assert repr(x) == repr(y), key
 
 
 def test_without_recording_steps_the_same_rows(tmp_path: Path) -> None:
@@ -175,8 +216,10 @@ def test_the_switch_and_the_environment(monkeypatch: pytest.MonkeyPatch) -> None
     run_episode(sc, cfg, make_method("none"), seed=0, record_steps=False)
     assert count.calls > 0
     monkeypatch.setenv("WARNSIM_LOOP", "fast")
-    with pytest.raises(ConfigError, match=r"WARNSIM_LOOP.*allowed: compiled, python"):
-        run_episode(sc, cfg, make_method("none"), seed=0, record_steps=False)
+    for overrides in (BLIND, {}):  # an episode the kernel serves, and one it does not
+        with pytest.raises(ConfigError, match=r"WARNSIM_LOOP.*allowed: compiled, python"):
+            run_episode(sc, load_config(None, overrides), make_method("none"), seed=0,
+                        record_steps=False)
 
 
 def test_a_vehicle_that_leaves_the_road_is_named_alike() -> None:
@@ -226,43 +269,64 @@ def test_a_silent_method_runs_its_episode_in_one_call(tmp_path: Path,
 
 
 def test_noise_ahead_is_the_drivers_own_stream() -> None:
-    """The draws the kernel takes ahead are those :meth:`GroundTruthDriver.act` takes one
-    block at a time, in the same order, across block boundaries."""
-    cfg = load_config(None, PAPER_SETTINGS)
+    """The draws the kernel takes ahead are the driver's streams in order, across block
+    boundaries: the noise :meth:`GroundTruthDriver.act` adds (recovered from its actions),
+    and the transition stream's uniforms."""
+    cfg = load_config(None, {**PAPER_SETTINGS, "driver.initial_mode": "safe"})
     model = DriverModel.from_config(cfg, 20.0, 0.1)
 
     def driver() -> GroundTruthDriver:
         return GroundTruthDriver.from_config(cfg, model, np.random.default_rng(7))
 
-    plain, ahead = driver(), driver()
-    want = []
-    for _ in range(3 * NOISE_BLOCK + 5):
-        i = plain._noise_at
-        if i >= len(plain._noise):
-            plain._noise, i = plain._rng_noise.standard_normal(NOISE_BLOCK), 0
-        plain._noise_at = i + 1
-        want.append(float(plain._noise[i]))
+    acting, ahead = driver(), driver()
+    n = 3 * NOISE_BLOCK + 5
+    # SAFE on a free road at its desired speed: the mean is 0, the action is the noise
+    acts = [acting.act(20.0, math.inf, math.nan) for _ in range(n)]
     got: list[float] = []
-    for n in (3, NOISE_BLOCK, 1, 2 * NOISE_BLOCK + 1):
-        noise, at = ahead.noise_ahead(n)
-        assert len(noise) - at >= n
-        got += noise[at:at + n].tolist()
-        ahead.used_noise(at + n)
-    assert got == want[:len(got)] and len(got) == 3 * NOISE_BLOCK + 5
-    plain, ahead = driver(), driver()  # the transition stream's uniforms alike
-    want = []
-    for _ in range(2 * UNIFORM_BLOCK + 3):
-        i = plain._uniform_at
-        if i >= len(plain._uniforms):
-            plain._uniforms, i = plain._rng_transition.random(UNIFORM_BLOCK), 0
-        plain._uniform_at = i + 1
-        want.append(float(plain._uniforms[i]))
+    for k in (3, NOISE_BLOCK, 1, 2 * NOISE_BLOCK + 1):
+        noise, at = ahead.noise_ahead(k)
+        assert len(noise) - at >= k
+        got += noise[at:at + k].tolist()
+        ahead.used_noise(at + k)
+    assert len(got) == n and [acting.noise_sigma * g for g in got] == acts
+    plain, ahead = driver(), driver()
+    want = plain._rng_transition.random(2 * UNIFORM_BLOCK + 3).tolist()
     got = []
-    for n in (1, UNIFORM_BLOCK + 1, UNIFORM_BLOCK + 1):
-        uniforms, at = ahead.uniforms_ahead(n)
-        got += uniforms[at:at + n].tolist()
-        ahead.used_uniforms(at + n)
+    for k in (1, UNIFORM_BLOCK + 1, UNIFORM_BLOCK + 1):
+        uniforms, at = ahead.uniforms_ahead(k)
+        got += uniforms[at:at + k].tolist()
+        ahead.used_uniforms(at + k)
     assert got == want
+
+
+def test_a_planner_that_observes_for_itself_is_shown_every_scene(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The oracle's predictor filters nothing, so pomdp's episodes leave ``observe`` out; a
+    subclass's own ``observe`` is called at every step, and a ``none`` whose instance decides
+    for itself is asked at every decision."""
+    from warnsim.methods.planners import ApproximatePOMDP
+    from warnsim.methods.simple import NoWarning
+    from warnsim.warning import WarningLevel
+
+    class Watching(ApproximatePOMDP):
+        seen = 0
+
+        def observe(self, scene: Any) -> None:
+            Watching.seen += 1
+            super().observe(scene)
+
+    sc = load_scenario(SCENARIOS["hard_brake"])
+    cfg = load_config(None, CONFIGS["safe_driver"])
+    r = run_episode(sc, cfg, Watching(), seed=0, record_steps=False)
+    assert Watching.seen == sc.n_steps and not r.summary.collided
+    count = _Count(monkeypatch)
+    quiet = NoWarning()
+    assert quiet.never_warns()
+    asked: list[float] = []
+    quiet.decide = lambda obs, belief: asked.append(obs.t) or WarningLevel.none  # type: ignore[method-assign]
+    assert not quiet.never_warns()
+    run_episode(sc, cfg, quiet, seed=0, record_steps=False)
+    assert len(asked) == sc.n_steps // 5 == count.calls
 
 
 def test_the_rewards_square_is_pythons(tmp_path: Path) -> None:
@@ -299,12 +363,21 @@ def test_a_seed_sequence_gives_the_drivers_generator() -> None:
         return (d.T_D, d.T_R, d.responds, d.model.a_decelerate,
                 d._rng_noise.standard_normal(5).tolist(), d._rng_transition.random(5).tolist())
 
+    def numpys(rng: np.random.Generator) -> tuple[Any, ...]:
+        """What numpy's own ``Generator.spawn`` gives (the streams as they were built)."""
+        pop, rest = rng.spawn(2)
+        noise, transition = rest.spawn(2)
+        d = cfg.driver
+        return (d.T_D.sample(pop), d.T_R.sample(pop),
+                float(pop.random()) >= d.non_responder_share, -d.brake_decel.sample(pop),
+                noise.standard_normal(5).tolist(), transition.random(5).tolist())
+
     for seed in (0, 7, 2**40):
         by_seq = GroundTruthDriver.from_config(cfg, model, np.random.SeedSequence(seed))
         by_rng = GroundTruthDriver.from_config(
             cfg, model, np.random.default_rng(np.random.SeedSequence(seed)))
-        assert draws(by_seq) == draws(by_rng)
-    mt = [GroundTruthDriver.from_config(cfg, model, np.random.Generator(np.random.MT19937(3)))
-          for _ in range(2)]
-    assert draws(mt[0]) == draws(mt[1])
-    assert type(mt[0]._rng_noise.bit_generator) is np.random.MT19937
+        want = numpys(np.random.default_rng(np.random.SeedSequence(seed)))
+        assert draws(by_seq) == draws(by_rng) == want
+    mt = GroundTruthDriver.from_config(cfg, model, np.random.Generator(np.random.MT19937(3)))
+    assert draws(mt) == numpys(np.random.Generator(np.random.MT19937(3)))
+    assert type(mt._rng_noise.bit_generator) is np.random.MT19937

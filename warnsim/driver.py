@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -229,6 +230,17 @@ def _seeds(rng: np.random.Generator | np.random.SeedSequence) -> np.random.SeedS
     return rng.bit_generator.seed_seq  # type: ignore[return-value]
 
 
+def _ahead(draws: np.ndarray, at: int, n: int, block: int,
+           draw: Callable[[int], np.ndarray]) -> tuple[np.ndarray, int]:
+    """``draws`` from ``at`` on with at least ``n`` of them, and the index of the first: the
+    unused ones, then as many further blocks of ``draw(block)`` as it takes."""
+    left = len(draws) - at
+    if left >= n:
+        return draws, at
+    blocks = -(-(n - left) // block)
+    return np.concatenate([draws[at:], *(draw(block) for _ in range(blocks))]), 0
+
+
 def gaussian_loglik(a: float | np.ndarray, means: np.ndarray, sigma: float) -> np.ndarray:
     """``log pi(a | mode)`` for a Gaussian of std ``sigma`` around each mean (broadcasts);
     ``-inf`` where it underflows (the estimator counts a belief that has no finite weight)."""
@@ -378,12 +390,8 @@ class GroundTruthDriver:
         further blocks drawn onto the unused ones when fewer are (the same numbers in the
         same order as :meth:`act`'s draws one block at a time). :meth:`used_noise` says how
         far they were used (the compiled loop's, :mod:`warnsim.sumo.segment`)."""
-        left = len(self._noise) - self._noise_at
-        if left < n:
-            blocks = -(-(n - left) // NOISE_BLOCK)
-            self._noise = np.concatenate([self._noise[self._noise_at:], *(
-                self._rng_noise.standard_normal(NOISE_BLOCK) for _ in range(blocks))])
-            self._noise_at = 0
+        self._noise, self._noise_at = _ahead(self._noise, self._noise_at, n, NOISE_BLOCK,
+                                             self._rng_noise.standard_normal)
         return self._noise, self._noise_at
 
     def used_noise(self, at: int) -> None:
@@ -392,12 +400,8 @@ class GroundTruthDriver:
 
     def uniforms_ahead(self, n: int) -> tuple[np.ndarray, int]:
         """:meth:`noise_ahead` for the transition stream's uniforms (:meth:`warn`'s draws)."""
-        left = len(self._uniforms) - self._uniform_at
-        if left < n:
-            blocks = -(-(n - left) // UNIFORM_BLOCK)
-            self._uniforms = np.concatenate([self._uniforms[self._uniform_at:], *(
-                self._rng_transition.random(UNIFORM_BLOCK) for _ in range(blocks))])
-            self._uniform_at = 0
+        self._uniforms, self._uniform_at = _ahead(self._uniforms, self._uniform_at, n,
+                                                  UNIFORM_BLOCK, self._rng_transition.random)
         return self._uniforms, self._uniform_at
 
     def used_uniforms(self, at: int) -> None:

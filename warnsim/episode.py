@@ -349,6 +349,19 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             (v_desire, rp.w_v, rp.w_acc),
             perceive is None and monitor is None and layer is None and not observes, every,
             hasattr(method, "never_warns") and bool(call_hook(method, "never_warns")))
+        def finish_step(v: float, pgap: float, pv_lead: float, pa_lead: float,
+                        a_applied: float, a_before: float, eyes: bool | None) -> float:
+            """A step's rest after SUMO's step: the estimator's correction and clocks, the
+            driver's clocks, the reward (tally.stepped's); the next step's ``a_before``."""
+            if driver.aeb_active:  # the system brakes: no evidence about the driver
+                belief.system_control()
+            else:
+                belief.observe_step(v, pgap, pv_lead, a_applied, pa_lead, a_before, eyes)
+            driver.advance()
+            tally.reward += trajectory_reward_scalar(v, a_applied, rp)
+            accels(a_applied)
+            return a_applied
+
         n_steps = scenario.n_steps
         k = 0
         while k < n_steps:
@@ -419,16 +432,11 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 if how == DONE:
                     continue
                 world.collisions_of_step()
-                if how == HANDED_BACK:  # the step's rest, as below
+                if how == HANDED_BACK:  # the step's rest, the Python loop's
                     last = made[-1].tolist()
-                    v, pgap, pv_lead, pa_lead = (last[R_EGO_V], last[R_GAP], last[R_V_LEAD],
-                                                 last[R_A_LEAD])
-                    a_applied = (scene.ego_v - v) / dt
-                    belief.observe_step(v, pgap, pv_lead, a_applied, pa_lead, a_before, None)
-                    a_before = a_applied
-                    driver.advance()
-                    tally.reward += trajectory_reward_scalar(v, a_applied, rp)
-                    accels(a_applied)
+                    v = last[R_EGO_V]
+                    a_before = finish_step(v, last[R_GAP], last[R_V_LEAD], last[R_A_LEAD],
+                                           (scene.ego_v - v) / dt, a_before, None)
                 if world.ego_collided:
                     k -= 1  # the step of the collision, as the loop below leaves it
                     tally.collision_time = round((k + 1) * dt, 9)
@@ -451,15 +459,9 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                     true_mode=driver.label, warning=warning.name if decided else "",
                     belief=belief.belief.copy()))
             scene = world.advance(v_next, world.scripts.step(world.t, scene))
-            a_applied = (scene.ego_v - v) / dt  # as SUMO measured it: what the sensors see
-            if driver.aeb_active:  # the system brakes: no evidence about the driver
-                belief.system_control()
-            else:
-                belief.observe_step(v, pgap, pv_lead, a_applied, pa_lead, a_before, eyes)
-            a_before = a_applied
-            driver.advance()
-            tally.reward += trajectory_reward_scalar(v, a_applied, rp)  # tally.stepped's
-            accels(a_applied)
+            # the acceleration as SUMO measured it: what the sensors see
+            a_before = finish_step(v, pgap, pv_lead, pa_lead, (scene.ego_v - v) / dt, a_before,
+                                   eyes)
             if world.ego_collided:
                 tally.collision_time = round((k + 1) * dt, 9)
                 break

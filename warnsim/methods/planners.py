@@ -65,9 +65,11 @@ class PlannerMethod(WarningMethod):
         self.predictor.update(scene)
 
     def observes_scenes(self) -> bool:
-        """Only a predictor that filters the scenes (the causal one) needs them: the others'
-        ``update`` is the base class's, which does nothing."""
-        return type(self.predictor).update is not Predictor.update
+        """Only a predictor that filters the scenes (the causal one) needs them, the others'
+        ``update`` being the base class's, which does nothing; unless a subclass observes
+        for itself."""
+        return (type(self).observe is not PlannerMethod.observe
+                or type(self.predictor).update is not Predictor.update)
 
     def roots(self, obs: Observation, belief: BeliefFilter) -> tuple[list[int], np.ndarray]:
         raise NotImplementedError

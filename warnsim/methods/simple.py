@@ -22,9 +22,10 @@ class NoWarning(WarningMethod):
         return WarningLevel.none
 
     def never_warns(self) -> bool:
-        """True, unless a subclass decides or logs otherwise."""
+        """True, unless a subclass (or the instance) decides or logs otherwise."""
         cls = type(self)
-        return cls.decide is NoWarning.decide and cls.last_decision is WarningMethod.last_decision
+        return (cls.decide is NoWarning.decide and cls.last_decision is WarningMethod.last_decision
+                and "decide" not in vars(self) and "last_decision" not in vars(self))
 
 
 class Schedule(WarningMethod):

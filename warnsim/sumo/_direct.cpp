@@ -112,13 +112,11 @@ int64_t read_all(double* out, int64_t* lane, int64_t* edge, int64_t n_out, bool 
     return bad;
 }
 
-// ws_advance, with read_all's light read if asked.
-int64_t advance(double ego_speed, double* out, int64_t* lane, int64_t* edge, int64_t n_out,
-                bool light) {
-    if (n_out != static_cast<int64_t>(ids.size())) return read_all(out, lane, edge, n_out, light);
+// f(), or -2 when SUMO refused it (error says why).
+template <typename F>
+int64_t guarded(F&& f) {
     try {
-        set_speed(ids[0], ego_speed);
-        step(0.0);
+        f();
     } catch (const std::exception& exc) {
         error = exc.what();
         return -2;
@@ -126,7 +124,18 @@ int64_t advance(double ego_speed, double* out, int64_t* lane, int64_t* edge, int
         error = "an exception that is not a std::exception";
         return -2;
     }
-    return read_all(out, lane, edge, n_out, light);
+    return 0;
+}
+
+// ws_advance, with read_all's light read if asked.
+int64_t advance(double ego_speed, double* out, int64_t* lane, int64_t* edge, int64_t n_out,
+                bool light) {
+    if (n_out != static_cast<int64_t>(ids.size())) return read_all(out, lane, edge, n_out, light);
+    const int64_t code = guarded([&] {
+        set_speed(ids[0], ego_speed);
+        step(0.0);
+    });
+    return code != 0 ? code : read_all(out, lane, edge, n_out, light);
 }
 
 }  // namespace
@@ -209,29 +218,25 @@ int64_t ws_call(int64_t op, int64_t i, double x, double y) {
             std::to_string(ids.size());
         return -1;
     }
-    try {
+    if (op < 0 || op > 4 || op == 3) {
+        error = "unknown operation " + std::to_string(op);
+        return -1;
+    }
+    int64_t hit = 0;
+    const int64_t code = guarded([&] {
         if (op == 0) {
             set_speed(ids[i], x);
         } else if (op == 1) {
             change_lane(ids[i], static_cast<int>(x), y);
         } else if (op == 2) {
             change_sublane(ids[i], x);
-        } else if (op == 4) {
-            for (const TraCICollision& c : collisions()) {
-                if (c.collider == ids[0] || c.victim == ids[0]) return 1;
-            }
         } else {
-            error = "unknown operation " + std::to_string(op);
-            return -1;
+            for (const TraCICollision& c : collisions()) {
+                if (c.collider == ids[0] || c.victim == ids[0]) hit = 1;
+            }
         }
-    } catch (const std::exception& exc) {
-        error = exc.what();
-        return -2;
-    } catch (...) {
-        error = "an exception that is not a std::exception";
-        return -2;
-    }
-    return 0;
+    });
+    return code != 0 ? code : hit;
 }
 
 const char* ws_error() { return error.c_str(); }

@@ -216,6 +216,11 @@ _bound: tuple[tuple[object, ...], DirectReader] | None = None
 same vehicles on the same route frame reads through it again."""
 
 
+def bound_reader() -> DirectReader | None:
+    """The reader the library is bound to now (whose buffers its reads fill)."""
+    return None if _bound is None else _bound[1]
+
+
 def reader(vids: Sequence[str], edges: Sequence[str], offsets: Sequence[float],
            centres: Sequence[Sequence[float]]) -> DirectReader | None:
     """A :class:`DirectReader` of these vehicles on this route frame, or ``None`` when the

@@ -33,11 +33,12 @@ from warnsim import _jit
 from warnsim.estimator import PAIRWISE_BLOCK
 from warnsim.planner import oracle_kernel as ok
 from warnsim.script import ScriptState
+from warnsim.sumo import direct
 from warnsim.sumo.segment_kernel import (
     COLLIDED,
     DONE,
-    FAILED,
     HANDED_BACK,
+    LOST,
     R_A_APPLIED,
     R_A_LEAD,
     R_ACTION,
@@ -52,13 +53,14 @@ from warnsim.sumo.segment_kernel import (
     c_pow_address,
     run_steps,
 )
+from warnsim.warning import WarningLevel
 
 if TYPE_CHECKING:
     from warnsim.driver import GroundTruthDriver
     from warnsim.estimator import BeliefFilter
     from warnsim.sumo.world import SumoWorld
 
-__all__ = ["COLLIDED", "DONE", "FAILED", "HANDED_BACK", "LOOPS", "REFUSED", "ROW_FIELDS",
+__all__ = ["COLLIDED", "DONE", "HANDED_BACK", "LOOPS", "LOST", "REFUSED", "ROW_FIELDS",
            "R_ACTION", "R_A_APPLIED", "R_A_LEAD", "R_EGO_S", "R_EGO_V", "R_GAP", "R_LEADER",
            "R_TTC", "R_V_LEAD", "CompiledSteps", "enabled", "switched_off"]
 
@@ -90,6 +92,15 @@ def enabled() -> bool:
         raise ConfigError("the environment", "WARNSIM_LOOP",
                           f"is {asked!r}; allowed: {', '.join(LOOPS)} (or unset)")
     return _jit.JIT_ENABLED and asked != "python" and not _switched_off
+
+
+def _collisions_readable() -> bool:
+    """Whether ``_direct.cpp``'s copy of ``libsumo::TraCICollision`` is this libsumo's: the
+    layout of SUMO 1.28's ``TraCIDefs.h`` (which pyproject pins; a function's mangled name
+    does not say what it returns, so another version's would go unnoticed)."""
+    import libsumo
+
+    return str(getattr(libsumo, "__version__", "")).startswith("1.28")
 
 
 def _scripts_of(world: SumoWorld) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -155,13 +166,14 @@ class CompiledSteps:
                        reader.lane, reader.edge, world._len, world._wid, reader.centres,
                        reader.starts)
         space, model = driver.space, driver.model
+        if len(model.numbers) != 13 or len(belief._lik) != 4:  # the kernel's tuples' sizes
+            raise RuntimeError("the compiled loop's model numbers or likelihood numbers are "
+                               "not the kernel's (segment_kernel._numbers, run_steps' lik)")
         self._space = space
         self._driver = (space.behaviour, space.advance, np.array(model.numbers))
-        transition = driver.transition
-        self._sampling = (transition._cumulative, transition._last.astype(np.int64),
-                          bool(driver.responds))
         self.every = every
-        self.silent = silent
+        none = driver.transition.matrices[WarningLevel.none]
+        self.silent = silent and bool((none == np.eye(len(none))).all())
         """Whether the kernel makes the decisions after a call's first (the method never
         warns): a call then runs to the episode's end."""
         self._filter = (self._beliefs, self._just_expired, self._which, belief._scratch,
@@ -182,19 +194,21 @@ class CompiledSteps:
         (``plain``: exact perception, no camera, no independent AEB layer, no per-step
         ``observe``; the rest is read here: the direct read, the paper's filter); ``every``:
         the steps between two decisions; ``silent``: the method never warns."""
-        if (not plain or world._direct is None or not enabled() or belief.joint is not None
-                or belief._work is None or len(belief.space) > PAIRWISE_BLOCK):
+        if (not enabled() or not plain or world._direct is None or belief.joint is not None
+                or belief._work is None or len(belief.space) > PAIRWISE_BLOCK
+                or not _collisions_readable()):
             return None
         return cls(world, driver, belief, n_steps, record, reward, every, silent)
 
     def raise_for(self, how: int) -> None:
-        """Raise the error of a call that ended :data:`REFUSED` (the vehicle SUMO lost, named
-        as the Python loop's read names it) or :data:`FAILED` (the call SUMO refused:
+        """Raise the error of a call that ended :data:`LOST` (the vehicle SUMO lost, named as
+        the Python loop's read names it) or :data:`REFUSED` (the call SUMO refused:
         libsumo's error with SUMO's message, as the same call through libsumo raises it)."""
         world = self.world
-        if how == REFUSED:
+        if how == LOST:
             world._direct_scene(1)  # raises
-        if how == FAILED:
+            raise AssertionError("the direct read lost a vehicle it then found")
+        if how == REFUSED:
             raise world._lost(world.api.TraCIException(self.reader.error()))
 
     def run(self, k0: int, k_end: int, first: tuple[int, float, float, float, float],
@@ -205,6 +219,8 @@ class CompiledSteps:
         makes, or -1), the driver, the belief, the scripts and the world's clock brought
         up to date after it: ``(how it ended, the next step, the reward, a_before)``. With
         :data:`HANDED_BACK` the belief is the one the last step's correction starts from."""
+        if direct.bound_reader() is not self.reader:  # the buffers ws_call reads into
+            raise RuntimeError("a direct read through a reader that is no longer bound")
         driver, belief, state, states = self.driver, self.belief, self._state, self._states
         noise, at = driver.noise_ahead(k_end - k0)
         uniforms, u_at = driver.uniforms_ahead((k_end - k0) // self.every + 1)
@@ -219,8 +235,8 @@ class CompiledSteps:
             states[r] = (s.index, 1.0 if s.running else 0.0, s.began, s.speed)
         how, k_next, total, a_before = run_steps(
             k0, k_end, (*first, a_before, total, warning), self._world,
-            (state, self._a_prev, noise, float(driver.noise_sigma), *self._driver, uniforms,
-             *self._sampling), self._filter,
+            (state, self._a_prev, noise, float(driver.noise_sigma), *self._driver, uniforms),
+            self._filter,
             self._scripts, self._episode)
         self._mode_index = int(state[0])
         driver.mode = self._mode = self._space.modes[self._mode_index]

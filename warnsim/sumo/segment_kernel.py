@@ -32,11 +32,12 @@ OP_SPEED, OP_LANE, OP_SUBLANE, OP_STEP, OP_COLLIDED, OP_STEP_LIGHT, OP_READ = ra
 read is read light (without the lateral speeds, the ego's acceleration and y), and read
 whole again where the loop ends early."""
 
-DONE, COLLIDED, HANDED_BACK, REFUSED, FAILED = range(5)
+DONE, COLLIDED, HANDED_BACK, LOST, REFUSED = range(5)
 """How :func:`run_steps` ended: every step made; the ego collided in the last step made
 (that step complete); the last step's rest is the Python loop's (SUMO stepped: the belief's
-fallback); SUMO lost a vehicle in the last step (the read's ``bad`` count); a call failed
-(``ws_call``'s code: the reader's :meth:`~warnsim.sumo.direct.DirectReader.error` says why)."""
+fallback); SUMO lost a vehicle in the last step (the read's ``bad`` count); SUMO refused a
+call (``ws_call``'s code: the reader's :meth:`~warnsim.sumo.direct.DirectReader.error` says
+why)."""
 
 def _call_intrinsic() -> Any:
     """numba's intrinsic that calls ``ws_call`` by its address: ``call(fn, op, i, x, y)``
@@ -163,12 +164,6 @@ class Driver(NamedTuple):
     uniforms: np.ndarray
     """Its transition stream's uniforms
     (:meth:`~warnsim.driver.GroundTruthDriver.uniforms_ahead`)."""
-    cumulative: np.ndarray
-    """``(warnings, n, n)``: its transition model's cumulative rows (inverse-CDF sampling)."""
-    last: np.ndarray
-    """``(warnings, n)`` int64: each row's last outcome of positive probability."""
-    responds: bool
-    """Whether text, voice and alarm reach it (a take-over reaches everyone)."""
 
 
 class Filter(NamedTuple):
@@ -260,7 +255,8 @@ class Episode(NamedTuple):
     silent: bool
     """The method never warns (:meth:`~warnsim.methods.WarningMethod.never_warns`): the
     kernel makes its decisions after the first, each ``none`` -- the driver's transition draw
-    and the estimator's prediction (:meth:`~warnsim.driver.GroundTruthDriver.warn`,
+    (``T(., none)`` keeps every mode, so only the draw) and the estimator's prediction
+    (:meth:`~warnsim.driver.GroundTruthDriver.warn`,
     :meth:`~warnsim.estimator.BeliefFilter.predict`)."""
 
 
@@ -286,7 +282,7 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
 
     Returns ``(how it ended, the next step, the episode's reward, a_before)`` (``a_before``:
     the acceleration applied in the last step made whole): ``how`` one of :data:`DONE` ...
-    :data:`FAILED`; with :data:`HANDED_BACK` the last step made (``next - 1``) had SUMO's
+    :data:`REFUSED`; with :data:`HANDED_BACK` the last step made (``next - 1``) had SUMO's
     step, not its rest."""
     carry, world, driver = Carry(*carry_fields), World(*world_fields), Driver(*driver_fields)
     filt, scripts = Filter(*filter_fields), ScriptSet(*script_fields)
@@ -318,16 +314,9 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
             li, gap, v_lead, ttc, a_lead = leader_ttc(
                 buf[0, 1:], buf[1, 1:], length, width, buf[2, 1:], buf[3, 1:],
                 (ego_s, ego_lane_y, lane_width, v))
-            if ep.silent and k % ep.every == 0:  # a decision: none
-                u = driver.uniforms[state[2]]  # GroundTruthDriver.warn's draw, then its sample
-                state[2] += 1
-                if driver.responds:
-                    row_c = driver.cumulative[0, state[0]]
-                    j = 0
-                    while j < row_c.shape[0] and row_c[j] <= u:  # bisect_right
-                        j += 1
-                    last = driver.last[0, state[0]]
-                    state[0] = j if j <= last else last  # min(j, last)
+            if ep.silent and k % ep.every == 0:  # a decision, none: T(., none) keeps the
+                state[2] += 1  # driver's mode (the binding checked), GroundTruthDriver.warn
+                # draws its uniform all the same; BeliefFilter.predict's product
                 numpy_loops.vecmat(beliefs[which[0]], filt.transitions[0],
                                    beliefs[1 - which[0]], filt.work)
                 which[0] = 1 - which[0]
@@ -357,37 +346,34 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
                 shift = ok._offset_shift(man[r, idx, ok.M_OFFSET], man[r, idx, ok.M_DURATION],
                                          t - st[r, ok.S_BEGAN], dt)
             if lane >= 0 and _ws_call(fn, OP_LANE, j, float(lane), lc_duration) < 0:
-                return FAILED, k, total, a_before
+                return REFUSED, k, total, a_before
             if shift != 0.0 and _ws_call(fn, OP_SUBLANE, j, shift, 0.0) < 0:
-                return FAILED, k, total, a_before
+                return REFUSED, k, total, a_before
             if _ws_call(fn, OP_SPEED, j, st[r, ok.S_SPEED], 0.0) < 0:
-                return FAILED, k, total, a_before
-        light = k < k_end - 1  # the loop's last step is read whole: the scene the Python's
+                return REFUSED, k, total, a_before
+        light = k < k_end - 1  # the call's last step is read whole: the scene Python builds
         bad = _ws_call(fn, OP_STEP_LIGHT if light else OP_STEP, 0, v_next, 0.0)
-        if bad < 0:
-            return FAILED, k, total, a_before
+        if bad != 0:
+            return (REFUSED, k, total, a_before) if bad < 0 else (LOST, k + 1, total, a_before)
         collided = _ws_call(fn, OP_COLLIDED, 0, 0.0, 0.0)
         if collided < 0:
-            return FAILED, k + 1, total, a_before
-        if bad > 0:
             return REFUSED, k + 1, total, a_before
         a_applied = (buf[2, 0] - v) / dt  # as SUMO measured it
         row[R_A_APPLIED] = a_applied
-        if light and collided == 1 and _ws_call(fn, OP_READ, 0, 0.0, 0.0) != 0:
-            return FAILED, k + 1, total, a_before  # (the read's errors were the step's)
-        if not math.isfinite(a_applied):
-            if light and collided != 1 and _ws_call(fn, OP_READ, 0, 0.0, 0.0) != 0:
-                return FAILED, k + 1, total, a_before
-            return HANDED_BACK, k + 1, total, a_before
         nxt = 1 - cur
-        for i in range(just_expired.shape[0]):
-            just_expired[i] = 0.0
-        top = _filter_step((beliefs[cur], beliefs[nxt], just_expired), filt.scratch,
-                           filt.work, filt.space, filt.advance_matrix,
-                           (a_applied, v, gap, v_lead, a_lead, a_before), f_numbers, lik)
+        top = math.nan  # a_applied not finite: the Python loop's correction (handed back)
+        if math.isfinite(a_applied):
+            for i in range(just_expired.shape[0]):
+                just_expired[i] = 0.0
+            top = _filter_step((beliefs[cur], beliefs[nxt], just_expired), filt.scratch,
+                               filt.work, filt.space, filt.advance_matrix,
+                               (a_applied, v, gap, v_lead, a_lead, a_before), f_numbers, lik)
+        if light and (collided == 1 or not math.isfinite(top)):  # the call ends: read whole
+            bad = _ws_call(fn, OP_READ, 0, 0.0, 0.0)
+            if bad != 0:
+                return (REFUSED, k + 1, total, a_before) if bad < 0 else \
+                    (LOST, k + 1, total, a_before)
         if not math.isfinite(top):  # the estimator's fallback: the Python loop's
-            if light and collided != 1 and _ws_call(fn, OP_READ, 0, 0.0, 0.0) != 0:
-                return FAILED, k + 1, total, a_before
             return HANDED_BACK, k + 1, total, a_before
         which[0] = nxt
         a_before = a_applied
