@@ -57,8 +57,7 @@ def test_bench_episode_measures_what_it_names() -> None:
         assert res[key]["n"] == 20
         _ordered(res[key])
     assert res["estimator_one_call"]["available"] == (numpy_loops.loops() is not None)
-    assert res["loop_compiled"]["available"] == (segment.enabled()
-                                                 and direct.status() == "direct")
+    assert res["loop_compiled"]["available"] == segment.available()
     assert res["ttc"]["n"] == 2  # the rounds without a pomdp episode
     assert res["ttc_vs_sumo_steps"] == res["ttc"]["p50_ms"] / steps
 

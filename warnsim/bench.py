@@ -147,8 +147,7 @@ def bench_episode(n: int = 200, warmup: int = 5) -> dict[str, Any]:
             python += episodes(safe, "none", 1, seed0=i)[0]
     out["estimator_one_call"] = {**_stats(one_call), "available": numpy_loops.loops() is not None}
     out["estimator_two_calls"] = _stats(two_calls)
-    out["loop_compiled"] = {**_stats(compiled), "available": segment.enabled()
-                            and direct.status() == "direct"}
+    out["loop_compiled"] = {**_stats(compiled), "available": segment.available()}
     out["loop_python"] = _stats(python)
     out["traci_full"] = _stats(episodes(safe, "none", max(10, n // 10), skip=2,
                                         backend="traci")[0])

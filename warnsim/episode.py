@@ -66,7 +66,8 @@ from warnsim.scenario import Scenario
 from warnsim.scene import leader_ttc, time_to_collision
 from warnsim.sensors import Perception, perception_is_ideal
 from warnsim.sumo.launch import sumo_output_args
-from warnsim.sumo.segment import (
+from warnsim.sumo.segment import CompiledSteps
+from warnsim.sumo.segment_kernel import (
     DONE,
     HANDED_BACK,
     R_A_APPLIED,
@@ -78,7 +79,6 @@ from warnsim.sumo.segment import (
     R_LEADER,
     R_TTC,
     R_V_LEAD,
-    CompiledSteps,
 )
 from warnsim.sumo.world import SumoWorld
 from warnsim.warning import WarningLevel
@@ -322,9 +322,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
     # the base class's observe does nothing: not called (a method that has its own is,
     # unless it says that it does nothing in this episode: observes_scenes)
     observes = ("observe" in getattr(method, "__dict__", {})
-                or (getattr(type(method), "observe", None) is not WarningMethod.observe
-                    and bool(call_hook(method, "observes_scenes")
-                             if hasattr(method, "observes_scenes") else True)))
+                or bool(call_hook(method, "observes_scenes")))
 
     steps: list[StepRow] = []
     decisions: list[dict[str, Any]] = []
@@ -348,7 +346,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             world, driver, belief, scenario.n_steps, record_steps,
             (v_desire, rp.w_v, rp.w_acc),
             perceive is None and monitor is None and layer is None and not observes, every,
-            hasattr(method, "never_warns") and bool(call_hook(method, "never_warns")))
+            bool(call_hook(method, "never_warns")))
         def finish_step(v: float, pgap: float, pv_lead: float, pa_lead: float,
                         a_applied: float, a_before: float, eyes: bool | None) -> float:
             """A step's rest after SUMO's step: the estimator's correction and clocks, the

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -153,6 +153,22 @@ def encode(manoeuvres: Sequence[ManoeuvreLike]) -> tuple[np.ndarray, tuple[str |
         row[M_OFFSET] = m.offset or 0.0
         to.append(None if trig is None else trig.to)
     return rows, tuple(to)
+
+
+def script_rows(scripts: Sequence[tuple[np.ndarray, tuple[str | None, ...]]],
+                index: Mapping[str, int]) -> tuple[np.ndarray, np.ndarray]:
+    """:class:`Scripts`' ``man`` and ``n_man`` of ``scripts`` (each as :func:`encode` gives
+    it): their rows padded into one ``(R, M, len(MAN_FIELDS))`` array (a script may have
+    none), each trigger's target the index ``index`` gives its id (:data:`TO_UNSEEN` for one
+    it does not have: a trigger on it never fires)."""
+    width = max([1, *(len(rows) for rows, _ in scripts)])
+    man = np.zeros((len(scripts), width, len(MAN_FIELDS)))
+    for r, (rows, to) in enumerate(scripts):
+        man[r, :len(rows)] = rows
+        for i, target in enumerate(to):
+            if target is not None:
+                man[r, i, M_TRIGGER_TO] = index.get(target, TO_UNSEEN)
+    return man, np.array([len(rows) for rows, _ in scripts], dtype=np.int64)
 
 
 @njit

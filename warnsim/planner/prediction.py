@@ -252,28 +252,19 @@ class Oracle(Predictor):
         if out is not None:
             return out
         runner = np.full(len(ids), -1, dtype=np.int64)
-        scripts: list[np.ndarray] = []
+        scripts: list[tuple[np.ndarray, tuple[str | None, ...]]] = []
         owners: list[int] = []
         vtype = np.zeros((len(ids), len(oracle_kernel.VTYPE_FIELDS)))
         for j, vid in enumerate(ids):
             if vid in self._encoded:
-                rows, to = self._encoded[vid]
-                rows = rows.copy()
-                for i, target in enumerate(to):  # trigger targets as candidate indices
-                    if target is not None:
-                        rows[i, oracle_kernel.M_TRIGGER_TO] = ids.index(target) \
-                            if target in ids else oracle_kernel.TO_UNSEEN
                 runner[j] = len(scripts)
-                scripts.append(rows)
+                scripts.append(self._encoded[vid])
                 owners.append(j)
             elif vid in self._types:
                 vt, v0 = self._types[vid]
                 vtype[j] = oracle_kernel.vtype_row(vt, v0)
-        width = max([1, *(len(r) for r in scripts)])  # a script may have no manoeuvre
-        man = np.zeros((len(scripts), width, len(oracle_kernel.MAN_FIELDS)))
-        for r, rows in enumerate(scripts):
-            man[r, :len(rows)] = rows
-        n_man = np.array([len(r) for r in scripts], dtype=np.int64)
+        # trigger targets as candidate indices
+        man, n_man = oracle_kernel.script_rows(scripts, {vid: j for j, vid in enumerate(ids)})
         out = self._cand[ids] = (runner, man, n_man, vtype, np.array(owners, dtype=np.int64))
         return out
 

@@ -39,15 +39,6 @@ from warnsim.sumo.segment_kernel import (
     DONE,
     HANDED_BACK,
     LOST,
-    R_A_APPLIED,
-    R_A_LEAD,
-    R_ACTION,
-    R_EGO_S,
-    R_EGO_V,
-    R_GAP,
-    R_LEADER,
-    R_TTC,
-    R_V_LEAD,
     REFUSED,
     ROW_FIELDS,
     c_pow_address,
@@ -60,9 +51,8 @@ if TYPE_CHECKING:
     from warnsim.estimator import BeliefFilter
     from warnsim.sumo.world import SumoWorld
 
-__all__ = ["COLLIDED", "DONE", "HANDED_BACK", "LOOPS", "LOST", "REFUSED", "ROW_FIELDS",
-           "R_ACTION", "R_A_APPLIED", "R_A_LEAD", "R_EGO_S", "R_EGO_V", "R_GAP", "R_LEADER",
-           "R_TTC", "R_V_LEAD", "CompiledSteps", "enabled", "switched_off"]
+__all__ = ["COLLIDED", "DONE", "HANDED_BACK", "LOOPS", "LOST", "REFUSED", "CompiledSteps",
+           "available", "enabled", "switched_off"]
 
 LOOPS = ("compiled", "python")
 """What ``WARNSIM_LOOP`` may ask for (unset: ``compiled`` wherever it serves)."""
@@ -94,6 +84,13 @@ def enabled() -> bool:
     return _jit.JIT_ENABLED and asked != "python" and not _switched_off
 
 
+def available() -> bool:
+    """Whether episodes here may run their steps in the compiled loop: :func:`enabled`, the
+    direct read (:func:`warnsim.sumo.direct.status`) and a libsumo whose collisions the
+    library reads."""
+    return enabled() and direct.status() == "direct" and _collisions_readable()
+
+
 def _collisions_readable() -> bool:
     """Whether ``_direct.cpp``'s copy of ``libsumo::TraCICollision`` is this libsumo's: the
     layout of SUMO 1.28's ``TraCIDefs.h`` (which pyproject pins; a function's mangled name
@@ -112,18 +109,9 @@ def _scripts_of(world: SumoWorld) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if hit is not None and hit[0] is sc:
         return hit[1]
     runners = world.scripts.runners
-    index = {vid: c for c, vid in enumerate(("", *world._ids))}  # the binding's: ego 0
-    encoded = [ok.encode(r.manoeuvres) for r in runners]
-    width = max([1, *(len(rows) for rows, _ in encoded)])  # a script may have none
-    man = np.zeros((len(runners), width, len(ok.MAN_FIELDS)))
-    for r, (rows, to) in enumerate(encoded):
-        for i, target in enumerate(to):  # trigger targets as the scene's indices
-            if target is not None:
-                rows[i, ok.M_TRIGGER_TO] = (index[target] - 1 if target in index
-                                            else ok.TO_UNSEEN)
-        man[r, :len(rows)] = rows
-    n_man = np.array([len(r.manoeuvres) for r in runners], dtype=np.int64)
-    owner = np.array([index[r.vid] for r in runners], dtype=np.int64)
+    scene = {vid: j for j, vid in enumerate(world._ids)}  # the scene's indices (the ego apart)
+    man, n_man = ok.script_rows([ok.encode(r.manoeuvres) for r in runners], scene)
+    owner = np.array([scene[r.vid] + 1 for r in runners], dtype=np.int64)  # the binding's
     if len(_SCRIPTS) >= 64:
         _SCRIPTS.clear()
     _SCRIPTS[id(sc)] = (sc, (man, n_man, owner))
@@ -194,9 +182,8 @@ class CompiledSteps:
         (``plain``: exact perception, no camera, no independent AEB layer, no per-step
         ``observe``; the rest is read here: the direct read, the paper's filter); ``every``:
         the steps between two decisions; ``silent``: the method never warns."""
-        if (not enabled() or not plain or world._direct is None or belief.joint is not None
-                or belief._work is None or len(belief.space) > PAIRWISE_BLOCK
-                or not _collisions_readable()):
+        if (not available() or not plain or world._direct is None or belief.joint is not None
+                or belief._work is None or len(belief.space) > PAIRWISE_BLOCK):
             return None
         return cls(world, driver, belief, n_steps, record, reward, every, silent)
 
