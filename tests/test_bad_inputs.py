@@ -633,6 +633,9 @@ CASES: list[tuple[str, list[str], int, tuple[str, ...]]] = [
     ("sweep: an infinite connect timeout", [*SWEEP, "--executor", "dask", "--scheduler",
                                             "tcp://127.0.0.1:1", "--connect-timeout", "inf"],
      2, ("--connect-timeout must be > 0 s and finite",)),
+    # --- issue 27: the compiled loop (an "ENV:NAME=VALUE" first item sets the environment)
+    ("environment: WARNSIM_LOOP not one it knows", ["ENV:WARNSIM_LOOP=fast", *NONE], 2,
+     ("the environment: WARNSIM_LOOP: is 'fast'; allowed: compiled, python (or unset)",)),
     ("TraCI: the sumo process killed mid-episode",
      [*RUN, "--method", f"{KILL}:KillSumo", "--backend", "traci"], 1,
      ("warnsim: SUMO error: hard_brake: the sumo process ended at t = 1.00 s "
@@ -1421,6 +1424,10 @@ def _episode_row(column: str | None = None, value: str | None = None) -> str:
 def test_bad_input(argv: list[str], status: int, needles: tuple[str, ...], tmp_path: Path,
                    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.syspath_prepend(str(PLUG.parent))
+    while argv and argv[0].startswith("ENV:"):
+        name, _, value = argv[0][len("ENV:"):].partition("=")
+        monkeypatch.setenv(name, value)
+        argv = argv[1:]
     args = [_expand(a, tmp_path) for a in argv]
     try:
         code = main(args)
