@@ -137,3 +137,30 @@ def test_collision_penalty_makes_takeover_emerge() -> None:
     q, _ = fast.q_values(scene.ego_s, scene.ego_v, pred, [space.index[BLIND]])
     assert int(np.argmax(q[0])) == 4  # takeover
     assert np.all(np.isfinite(q)) and q[0, 0] < -1e11  # no warning: the collision's price
+
+
+def test_rollouts_that_repeat_a_branch_give_the_same_bits_as_simulated() -> None:
+    """A rollout that begins with its spine's (or an earlier sibling's) behaviours copies
+    those steps (kernel.Branches.roll_parent, roll_shared): the paper's trees have such
+    steps, and their Q, plans and risks are the bits of the same trees simulated in full."""
+    from warnsim.planner import kernel
+
+    fast, _, space = searchers(10)
+    rng = np.random.default_rng(5)
+    shared_steps = 0
+    for i in range(60):
+        scene, pred = dangerous_scene(rng, 10)
+        roots = sorted({int(r) for r in rng.choice(len(space), size=3, replace=False)}
+                       | {space.index[BLIND]})
+        b = fast.batch(roots)
+        shared_steps += int(b.roll_shared.sum())
+        plain = b.branches._replace(roll_shared=np.zeros_like(b.roll_shared))
+        args = (float(scene.ego_s), float(scene.ego_v), float(scene.ego_a))
+        got = kernel.search_tree(*args, tuple(b.branches), tuple(b.outcomes),
+                                 tuple(pred.arrays), fast.param_rows(len(roots)),
+                                 tuple(fast.settings))
+        want = kernel.search_tree(*args, tuple(plain), tuple(b.outcomes), tuple(pred.arrays),
+                                  fast.param_rows(len(roots)), tuple(fast.settings))
+        for g, w in zip(got, want, strict=True):
+            assert g.tobytes() == w.tobytes(), f"scene {i}"
+    assert shared_steps > 1000  # the trees do repeat steps

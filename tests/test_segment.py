@@ -381,3 +381,108 @@ def test_a_seed_sequence_gives_the_drivers_generator() -> None:
     mt = GroundTruthDriver.from_config(cfg, model, np.random.Generator(np.random.MT19937(3)))
     assert draws(mt) == numpys(np.random.Generator(np.random.MT19937(3)))
     assert type(mt._rng_noise.bit_generator) is np.random.MT19937
+
+
+class _Decided:
+    """How many decisions the kernel made, and how many calls it left a decision to Python."""
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
+        self.made = self.left = 0
+        made, run = segment.CompiledSteps.decisions_made, segment.CompiledSteps.run
+
+        def counted(steps: Any) -> Any:
+            out = made(steps)
+            self.made += 0 if out is None else len(out.k)
+            return out
+
+        def runs(steps: Any, *args: Any) -> Any:
+            out = run(steps, *args)
+            self.left += int(out[0] == segment.DECIDE)
+            return out
+
+        monkeypatch.setattr(segment.CompiledSteps, "decisions_made", counted)
+        monkeypatch.setattr(segment.CompiledSteps, "run", runs)
+
+
+KERNEL_DECIDES = {
+    "paper": BLIND,
+    "bound": {**BLIND, "planner.max_collision_risk": 0.01},
+    "bound_zero": {**BLIND, "planner.max_collision_risk": 0.0},  # take-overs, no AEB
+    "non_responder": {**BLIND, "driver.non_responder_share": 1.0},
+    "safe_driver": CONFIGS["safe_driver"],
+}
+
+
+@pytest.mark.parametrize("config", list(KERNEL_DECIDES))
+@pytest.mark.parametrize("method", ["pomdp", "mdp"])
+def test_the_kernel_makes_a_paper_planners_decisions(config: str, method: str, tmp_path: Path,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    """pomdp and mdp with the oracle decide in the kernel (decision_kernel.decide): the same
+    bytes as in Python -- the decision log (roots, Q, plan, risks), the warnings in
+    steps.csv, the episode's row -- and each decision timed by the kernel's clock."""
+    decided = _Decided(monkeypatch)
+    sc = load_scenario(SCENARIOS["hard_brake"])
+    cfg = load_config(None, KERNEL_DECIDES[config])
+    warned = 0
+    for gap, seed in ((8.5, 1), (13.5, 2), (18.5, 3)):
+        before = decided.made
+        fast, slow = _both(tmp_path, sc, cfg, method, seed, d_gap=gap)
+        assert fast == slow, (config, method, gap)
+        assert decided.made > before  # the kernel decided
+        r = run_episode(sc, cfg, make_method(method), seed=seed, d_gap=gap, record_steps=False)
+        warned += r.summary.n_text + r.summary.n_voice + r.summary.n_alarm + \
+            r.summary.n_takeover
+        assert all(ms > 0.0 for _, ms in r.decision_wall_ms)
+    if config != "safe_driver":
+        assert warned > 0  # decisions that warn, not only none
+
+
+def test_a_takeover_that_starts_the_aeb_is_decided_in_python(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A take-over with the AEB starts a controller the kernel does not run: the kernel leaves
+    that decision (DECIDE, nothing of it consumed) to the Python loop, which decides the
+    same; the episode is the Python loop's byte for byte."""
+    decided = _Decided(monkeypatch)
+    sc = load_scenario(SCENARIOS["hard_brake"])
+    cfg = load_config(None, {**BLIND, "takeover.model": "aeb", "planner.takeover_cost": 0.0})
+    for seed in range(3):
+        fast, slow = _both(tmp_path, sc, cfg, "pomdp", seed, d_gap=8.5)
+        assert fast == slow
+    assert decided.left > 0
+    r = run_episode(sc, cfg, make_method("pomdp"), seed=0, d_gap=8.5, record_steps=False)
+    assert r.summary.n_takeover > 0
+
+
+def test_the_kernel_leaves_other_planners_to_python() -> None:
+    """Only the paper's pomdp and mdp with the oracle, on the paper's filter, decide in the
+    kernel: a subclass, an instance with its own decide, another predictor, a belief that
+    learns this driver and the other planners are asked in Python."""
+    from warnsim.estimator import BeliefFilter
+    from warnsim.methods.base import EpisodeContext
+    from warnsim.methods.planners import ApproximatePOMDP
+    from warnsim.modes import ModeSpace
+    from warnsim.warning import WarningLevel
+
+    class Mine(ApproximatePOMDP):
+        pass
+
+    sc = load_scenario(SCENARIOS["hard_brake"])
+
+    def planning(method: Any, overrides: dict[str, Any]) -> Any:
+        cfg = load_config(None, {**BLIND, **overrides})
+        model = DriverModel.from_config(cfg, 11.0, sc.step_length)
+        method.reset(EpisodeContext(cfg, sc, model, sc.step_length, 5))
+        space = getattr(method, "space", ModeSpace.cached(10, 10))
+        belief = BeliefFilter.from_config(cfg, model, space)
+        return method.compiled_planning(belief, ("lead",), ("lead",))
+
+    assert planning(make_method("pomdp"), {}) is not None
+    assert planning(make_method("mdp"), {}) is not None
+    own = make_method("pomdp")
+    own.decide = lambda obs, belief: WarningLevel.none  # type: ignore[method-assign]
+    for method, overrides in ((make_method("pomdp_delay"), {}), (make_method("mdp_true"), {}),
+                              (Mine(), {}), (own, {}),
+                              (make_method("pomdp"), {"planner.predictor": "constant_velocity"}),
+                              (make_method("pomdp"), {"estimator.brake_decel_points": 3,
+                                                      "driver.preset": "literature"})):
+        assert planning(method, overrides) is None, (method, overrides)

@@ -58,6 +58,7 @@ from warnsim.methods import (
     check_method,
 )
 from warnsim.methods.base import make_observation
+from warnsim.methods.planners import PlannerMethod
 from warnsim.metrics import episode_measures
 from warnsim.modes import ModeSpace
 from warnsim.rewards import trajectory_reward_scalar
@@ -68,6 +69,8 @@ from warnsim.sensors import Perception, perception_is_ideal
 from warnsim.sumo.launch import sumo_output_args
 from warnsim.sumo.segment import CompiledSteps
 from warnsim.sumo.segment_kernel import (
+    DECIDE,
+    DECIDE_FIRST,
     DONE,
     HANDED_BACK,
     R_A_APPLIED,
@@ -81,7 +84,7 @@ from warnsim.sumo.segment_kernel import (
     R_V_LEAD,
 )
 from warnsim.sumo.world import SumoWorld
-from warnsim.warning import WarningLevel
+from warnsim.warning import WARNINGS, WarningLevel
 
 DECEL_LIMIT_TOL = 0.05
 """An episode is "at the deceleration limit" when its largest applied deceleration comes
@@ -346,7 +349,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
             world, driver, belief, scenario.n_steps, record_steps,
             (v_desire, rp.w_v, rp.w_acc),
             perceive is None and monitor is None and layer is None and not observes, every,
-            bool(call_hook(method, "never_warns")))
+            bool(call_hook(method, "never_warns")), method, times)
         def finish_step(v: float, pgap: float, pv_lead: float, pa_lead: float,
                         a_applied: float, a_before: float, eyes: bool | None) -> float:
             """A step's rest after SUMO's step: the estimator's correction and clocks, the
@@ -362,6 +365,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
 
         n_steps = scenario.n_steps
         k = 0
+        python_decides = -1  # the step whose decision the compiled loop left to this one
         while k < n_steps:
             t = times[k]
             # scene.leader(), time_to_collision and the leader's acceleration in one call
@@ -381,7 +385,11 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 call_hook(method, "observe", seen)
             warning = WarningLevel.none
             decided = k % every == 0
-            if decided:
+            # the compiled loop makes a paper planner's decisions, this one too, unless it
+            # left this one to Python (a take-over that starts the AEB)
+            in_kernel = (decided and compiled is not None and compiled.decides
+                         and not driver.aeb_active and k != python_decides)
+            if decided and not in_kernel:
                 obs = make_observation(t, seen, pli, pgap, pv_lead, pttc,
                                        driver.mode if method.oracle else None)
                 w0 = time.perf_counter()
@@ -401,12 +409,25 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 # this step from the action on, and the steps to the next decision, in one call
                 k0 = k  # a silent method's decisions after this one are the kernel's too
                 how, k, tally.reward, a_before = compiled.run(
-                    k0, n_steps if compiled.silent else min(n_steps, (k0 // every + 1) * every),
+                    k0, n_steps if compiled.silent or compiled.decides
+                    else min(n_steps, (k0 // every + 1) * every),
                     (li, gap, v_lead, ttc, a_lead), a_before, tally.reward,
-                    int(warning) if decided else -1)
+                    DECIDE_FIRST if in_kernel else int(warning) if decided else -1)
                 made = compiled.rows[k0:k]
                 if compiled.silent:  # its decisions in the kernel took no time of its own
                     wall_ms += [(times[j], 0.0) for j in range(k0 + 1, k) if j % every == 0]
+                kernel_made = compiled.decisions_made()  # the method's, made in the kernel
+                if kernel_made is not None:
+                    assert isinstance(method, PlannerMethod)  # (compiled_planning's)
+                    # (a paper planner's own log: as_log's checks hold by construction)
+                    decisions += method.kernel_rows(kernel_made, times, belief)
+                    for j, w, ms in zip(kernel_made.k, kernel_made.chosen,
+                                        kernel_made.wall_ms, strict=True):
+                        wall_ms.append((times[j], ms))
+                        if w:
+                            level = WarningLevel(w)
+                            tally.warned(level, costs.of(level.name), times[j],
+                                         float(compiled.rows[j, R_TTC]))
                 if record_steps:
                     labels = driver.space.labels
                     for j, row in enumerate(made.tolist(), k0):
@@ -417,8 +438,9 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                             gap=row[R_GAP],
                             rel_speed=row[R_EGO_V] - row[R_V_LEAD] if lj >= 0 else math.nan,
                             ttc=row[R_TTC], true_mode=labels[int(compiled.modes[j])],
-                            warning=(warning.name if j == k0 else "none")
-                            if j % every == 0 else "",
+                            warning=(warning.name if j == k0 and not in_kernel else
+                                     WARNINGS[compiled.warned[j]] if compiled.decides
+                                     else "none") if j % every == 0 else "",
                             belief=compiled.beliefs[j].copy()))
                 if k - k0 > 1:  # tally.sample's of the steps after the first
                     tally.gaps.extend(made[1:, R_GAP].tolist())
@@ -427,7 +449,9 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 compiled.raise_for(how)  # a vehicle SUMO lost, a call it refused
                 tally.accels.extend(made[:len(made) - (how == HANDED_BACK), R_A_APPLIED].tolist())
                 scene = world.buffered_scene()
-                if how == DONE:
+                if how == DECIDE:  # step k's decision is this loop's
+                    python_decides = k
+                if how in (DONE, DECIDE):
                     continue
                 world.collisions_of_step()
                 if how == HANDED_BACK:  # the step's rest, the Python loop's

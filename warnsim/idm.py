@@ -8,6 +8,7 @@ import numpy as np
 
 from warnsim._jit import njit
 from warnsim.config import IdmParams
+from warnsim.exact_pow import pow4
 
 GAP_EPS_M = 0.01
 """Gaps are floored at this many metres so a contact gives a large finite braking demand."""
@@ -56,7 +57,7 @@ def idm_scalar(v: float, v_lead: float, gap: float, c: IdmCoeffs) -> float:
     compiled, and shared by the closed loop and the searcher's kernels (an infinite ``gap``
     is a free road)."""
     v0, T, s0, a, b, delta = c
-    free = 1.0 - (v / v0) ** delta
+    free = 1.0 - pow4(v / v0, delta)  # (v / v0) ** delta: the C library's pow's bits
     if math.isinf(gap):
         return a * free
     s_star = s0 + max(0.0, v * T + v * (v - v_lead) / (2.0 * math.sqrt(a * b)))

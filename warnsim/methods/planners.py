@@ -4,6 +4,7 @@ upper bound told the true mode) and ``pomdp_delay`` (delay-aware, beyond the pap
 from __future__ import annotations
 
 import functools
+import math
 from typing import Any
 
 import numpy as np
@@ -43,6 +44,10 @@ def choose(q: np.ndarray, risk: np.ndarray, bound: float | None) -> WarningLevel
     if not allowed.any():
         return WarningLevel.takeover
     return WarningLevel(int(np.argmax(np.where(allowed, q, -np.inf))))
+
+
+_Q_KEYS = tuple(f"q_{w}" for w in WARNINGS)
+_RISK_KEYS = tuple(f"risk_{w}" for w in WARNINGS)
 
 
 def _fmt_roots(labels: list[str], weights: np.ndarray) -> str:
@@ -138,21 +143,102 @@ class PlannerMethod(WarningMethod):
 
     def decide(self, obs: Observation, belief: BeliefFilter) -> WarningLevel:
         q, labels, weights, plan, risk = self.q_values(obs, belief)
+        chosen = choose(q, risk, self.cfg.planner.max_collision_risk)
+        self._log = self.log_of(labels, weights, q, plan, risk, chosen, belief)
+        return chosen
+
+    def log_of(self, labels: list[str], weights: np.ndarray, q: np.ndarray, plan: str,
+               risk: np.ndarray, chosen: WarningLevel, belief: BeliefFilter
+               ) -> dict[str, Any]:
+        """The decision log's row of a decision (:meth:`decide`'s, and the compiled loop's
+        decisions': :meth:`compiled_planning`)."""
         bound = self.cfg.planner.max_collision_risk
-        chosen = choose(q, risk, bound)
-        self._log = {"roots": _fmt_roots(labels, weights),
-                     **{f"q_{w}": float(v) for w, v in zip(WARNINGS, q, strict=True)},
-                     "plan": plan}
+        log: dict[str, Any] = {"roots": _fmt_roots(labels, weights)}
+        log.update(zip(_Q_KEYS, map(float, q), strict=True))
+        log["plan"] = plan
         if bound is not None:  # (pomdp_delay's risk is computed only then)
-            self._log.update({f"risk_{w}": float(v) for w, v in zip(WARNINGS, risk, strict=True)})
-            self._log["bound_binding"] = int(chosen != int(np.argmax(q)))
+            log.update(zip(_RISK_KEYS, map(float, risk), strict=True))
+            log["bound_binding"] = int(chosen != int(np.argmax(q)))
         if belief.learns_driver:
             mean, sd = belief.decel_summary()
-            self._log.update(decel_mean=mean, decel_sd=sd)
+            log.update(decel_mean=mean, decel_sd=sd)
         hypotheses = self.predictor.describe()
         if hypotheses:
-            self._log["hypotheses"] = hypotheses
-        return chosen
+            log["hypotheses"] = hypotheses
+        return log
+
+    def kernel_rows(self, made: Any, times: tuple[float, ...], belief: BeliefFilter
+                    ) -> list[dict[str, Any]]:
+        """The decision log's rows (``t``, :meth:`log_of`'s columns, ``chosen``) of the
+        decisions the compiled loop made (a :class:`~warnsim.sumo.segment.KernelDecisions`),
+        as :meth:`decide` and the episode log them; the last one's log is then this method's
+        :meth:`last_decision`. (The compiled loop serves the paper's filter and the oracle:
+        no deceleration belief, no hypotheses to log.)"""
+        labels = self.space.labels
+        bound = self.cfg.planner.max_collision_risk is not None
+        rows = []
+        for k, w, n, roots, weights, q, risk, plan in zip(
+                made.k, made.chosen, made.n_roots, made.roots, made.weights, made.q, made.risk,
+                made.plans, strict=True):
+            text = _PLANS.get(tuple(plan))
+            if text is None:
+                if len(_PLANS) >= 4096:
+                    _PLANS.clear()
+                text = _PLANS[tuple(plan)] = " ".join([WARNINGS[j] for j in plan])
+            row: dict[str, Any] = {"t": times[k], "roots": ";".join([
+                f"{labels[r]}:{x:.6g}" for r, x in zip(roots[:n], weights[:n], strict=True)])}
+            row.update(zip(_Q_KEYS, q, strict=True))
+            row["plan"] = text
+            if bound:
+                row.update(zip(_RISK_KEYS, risk, strict=True))
+                row["bound_binding"] = int(w != max(range(len(q)), key=q.__getitem__))
+            row["chosen"] = WARNINGS[w]
+            rows.append(row)
+        if rows:
+            self._log = {c: v for c, v in rows[-1].items() if c not in ("t", "chosen")}
+        return rows
+
+    def compiled_planning(self, belief: BeliefFilter, ids: tuple[str, ...],
+                          runner_vids: tuple[str, ...]) -> tuple | None:
+        """The fields of a :class:`~warnsim.planner.decision_kernel.Planning` for an episode
+        whose scene vehicles are ``ids`` and whose scripts' runners drive ``runner_vids`` (in
+        order), so that the compiled loop makes this method's decisions; ``None`` where it
+        cannot: a method other than the paper's ``pomdp`` and ``mdp`` themselves (a subclass
+        may decide otherwise), a predictor other than the oracle, a belief over this driver's
+        BRAKE deceleration, or one whose mode space is not the searcher's; an instance given
+        its own ``decide`` (or another step of one) or a predictor given its own."""
+        from warnsim.planner import decision_kernel as dk
+        from warnsim.planner.prediction import Oracle
+
+        if (type(self) not in (ApproximatePOMDP, EstimatedStateMDP)
+                or any(hook in vars(self) for hook in _DECISION_HOOKS)  # an instance's own
+                or type(self.predictor) is not Oracle
+                or any(hook in vars(self.predictor) for hook in ("predict", "worlds", "describe"))
+                or belief.learns_driver or belief.space is not self.space
+                or self.search.n_steps < 1):
+            return None
+        search, p, oracle = self.search, self.cfg.planner, self.predictor
+        brake = float(belief.brake_grid[0])
+        key = (type(self), id(search), id(p), id(oracle.sc), ids, runner_vids, brake)
+        hit = _PLANNING.get(key)
+        if hit is not None and hit[0] is search and hit[1] is p and hit[2] is oracle.sc:
+            return hit[3]
+        rule, floor = ((dk.POMDP_RULE, p.belief_floor) if type(self) is ApproximatePOMDP
+                       else (dk.MDP_RULE, p.Th_safety))
+        m = len(self.space)
+        params = search.param_rows(m, [brake] * m)
+        runner, state_of, man, n_man, vtype = _oracle_rows(oracle, ids, runner_vids)
+        out = (rule, float(floor), int(self.space.index[BLIND]),
+                math.nan if p.max_collision_risk is None else float(p.max_collision_risk),
+                *search.every_tree, params, int(search.every), int(search.horizon),
+                float(search.gamma), float(search.penalty), search.costs.astype(float),
+                int(search.n_steps), float(search.dt), runner,
+                state_of, man, n_man, vtype, int(oracle.sc.ego.lane), float(oracle._lat_rate),
+               dk.batch_buffers(*(search.every_tree[i] for i in (0, 3, 4, 5))))
+        if len(_PLANNING) >= 64:
+            _PLANNING.clear()
+        _PLANNING[key] = (search, p, oracle.sc, out)  # (kept: their identities stay theirs)
+        return out
 
     def last_decision(self) -> dict[str, Any] | None:
         return self._log
@@ -299,6 +385,39 @@ class DelayAwarePOMDP(ApproximatePOMDP):
         roots = [int(i) for i in np.flatnonzero(marginal >= floor)]
         return q, [*self._labels(roots), "UNOBSERVED"], np.append(marginal[roots], mass_u), \
             plan, risk
+
+
+_DECISION_HOOKS = ("decide", "q_values", "roots", "worlds", "last_decision", "log_of",
+                   "_rows", "_labels", "observe")
+"""What a decision calls: an instance that sets one of these decides in Python."""
+_PLANS: dict[tuple[int, ...], str] = {}
+"""A plan's text by its warnings (plans recur: the decision log writes one per decision)."""
+_PLANNING: dict[tuple, tuple] = {}
+""":meth:`PlannerMethod.compiled_planning`'s tuples by searcher, planner settings, scenario and
+vehicles (the objects kept with them, so that an identity is not reused while it is here)."""
+
+
+def _oracle_rows(oracle: Any, ids: tuple[str, ...], runner_vids: tuple[str, ...]
+                 ) -> tuple[np.ndarray, ...]:
+    """The oracle's scripts and IDM rows per scene vehicle (``Oracle._candidates``' for every
+    vehicle at once, triggers' targets as scene indices) and each vehicle's runner."""
+    from warnsim.planner import oracle_kernel as ok
+
+    runner = np.full(len(ids), -1, dtype=np.int64)
+    state_of = np.full(len(ids), -1, dtype=np.int64)
+    scripts: list[tuple[np.ndarray, tuple[str | None, ...]]] = []
+    vtype = np.zeros((len(ids), len(ok.VTYPE_FIELDS)))
+    for j, vid in enumerate(ids):
+        if vid in oracle._encoded:
+            runner[j] = len(scripts)
+            scripts.append(oracle._encoded[vid])
+        elif vid in oracle._types:
+            vt, v0 = oracle._types[vid]
+            vtype[j] = ok.vtype_row(vt, v0)
+        if vid in runner_vids:
+            state_of[j] = runner_vids.index(vid)
+    man, n_man = ok.script_rows(scripts, {vid: j for j, vid in enumerate(ids)})
+    return runner, state_of, man, n_man, vtype
 
 
 @functools.lru_cache(maxsize=16)

@@ -139,9 +139,10 @@ class DelayAwareSearch:
         roll_sched = np.concatenate([self._roll_sched, s.schedules[root_idx].reshape(
             len(root_idx), -1)]) if root_idx else self._roll_sched
         roll_root = np.zeros(len(roll_step), dtype=np.int64)
+        no_rows = np.full(len(roll_step), -1, dtype=np.int64)
         tree = kernel.Branches(spine_sched, roll_root, roll_step, roll_sched,
-                               np.full(1, -1, dtype=np.int64),
-                               np.full(len(roll_step), -1, dtype=np.int64))
+                               np.full(1, -1, dtype=np.int64), no_rows, no_rows,
+                               np.zeros(len(roll_step), dtype=np.int64))
         spine_rew, spine_coll, roll_rew, roll_coll = kernel.simulate_tree(
             float(x0), float(v0), float(a0), tuple(tree), tuple(pred.arrays),
             s.param_rows(1) if params is None else params, tuple(s.settings))

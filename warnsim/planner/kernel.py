@@ -89,6 +89,13 @@ class Branches(NamedTuple):
     instead of simulated, or -1."""
     roll_same: np.ndarray
     """``(B,)`` int64: the same for the rollouts."""
+    roll_parent: np.ndarray
+    """``(B,)`` int64: the branch whose first steps a rollout repeats (the same behaviours
+    from the same state): -1 its spine, else an earlier rollout of its spine from the same
+    step."""
+    roll_shared: np.ndarray
+    """``(B,)`` int64: how many steps from its start it repeats them (0: none; never through
+    an ``AEB_B`` step, whose hand-back state a rollout starts afresh)."""
 
 
 class Outcomes(NamedTuple):
@@ -141,80 +148,12 @@ def leader_index(front: np.ndarray, rear: np.ndarray, in_path: np.ndarray, k: in
 
 
 @njit(helper=True)
-def leader(front: np.ndarray, rear: np.ndarray, vp: np.ndarray, in_path: np.ndarray, k: int,
-           x: float) -> tuple[float, float]:
-    """(bumper gap m, speed m/s) of the nearest predicted vehicle in the path at step ``k``
-    ahead of an ego front at ``x``; ``(inf, 0)`` when the path is free."""
-    j, gap = leader_index(front, rear, in_path, k, x)
-    return gap, (vp[k, j] if j >= 0 else 0.0)
-
-
-@njit(helper=True)
 def leader_accel(vp: np.ndarray, a_now: np.ndarray, j: int, k: int, dt: float) -> float:
     """The acceleration over the last step of predicted vehicle ``j`` at step ``k`` (m/s^2;
     ``a_now`` at k = 0, as measured; 0 for no vehicle)."""
     if j < 0:
         return 0.0
     return a_now[j] if k == 0 else (vp[k, j] - vp[k - 1, j]) / dt
-
-
-@njit(helper=True)
-def substep(x: float, v: float, behaviour: int, k: int, pred: Predicted, params: np.ndarray,
-            a_prev: float) -> tuple[float, float, float, bool]:
-    """One simulation step of one branch: (x', v', reward, contact at the new state).
-
-    ``params`` is the branch's parameter row (:data:`PARAM_FIELDS`). ``AEB_B`` is the AEB's
-    command, jerk-limited from ``a_prev`` (the branch's applied acceleration of the previous
-    step, m/s^2); the caller hands back (switches to ``SAFE_B``) when
-    :func:`warnsim.aeb.aeb_released` says so."""
-    v0, T, s0, a_max_idm, b, delta = params[P_V0], params[P_T], params[P_S0], params[P_A], \
-        params[P_B], params[P_DELTA]
-    a_dec, accel_max, decel_max, dt = params[P_A_DECELERATE], params[P_ACCEL_MAX], \
-        params[P_DECEL_MAX], params[P_DT]
-    w_v, w_acc, v_des = params[P_W_V], params[P_W_ACC], params[P_V_DESIRE]
-    front, rear, vp, in_path, a_now = pred.front, pred.rear, pred.v, pred.in_path, pred.a_now
-    if behaviour == AEB_B:
-        j, gap = leader_index(front, rear, in_path, k, x)
-        v_lead = vp[k, j] if j >= 0 else 0.0
-        a = aeb_accel(a_prev, v, gap, v_lead, leader_accel(vp, a_now, j, k, dt),
-                      params[AEB_PARAMS_AT:AEB_PARAMS_END])
-    else:
-        if behaviour == SAFE_B:
-            j, gap = leader_index(front, rear, in_path, k, x)
-            v_lead = vp[k, j] if j >= 0 else 0.0
-            if params[P_CAH] > 0.0:
-                a = idm_cah_scalar(v, v_lead, gap, leader_accel(vp, a_now, j, k, dt),
-                                   (v0, T, s0, a_max_idm, b, delta), params[P_COOLNESS])
-            else:
-                a = idm_scalar(v, v_lead, gap, (v0, T, s0, a_max_idm, b, delta))
-        elif behaviour == BLIND_B:
-            a = idm_scalar(v, v, math.inf, (v0, T, s0, a_max_idm, b, delta))
-        else:
-            a = a_dec
-        a = max(a, a_prev - params[P_JERK_MAX] * dt)  # the driver's jerk limit
-    lo = max(-decel_max, -v / dt)
-    a = min(max(a, lo), accel_max)
-    v1 = max(v + a * dt, 0.0)
-    x1 = x + 0.5 * (v + v1) * dt
-    applied = (v1 - v) / dt
-    reward = -w_v * (v - v_des) ** 2 - w_acc * applied * applied
-    gap1, _ = leader(front, rear, vp, in_path, k + 1, x1)
-    return x1, v1, reward, gap1 < 0.0
-
-
-@njit(helper=True)
-def _step_branch(x: float, v: float, a_prev: float, behaviour: int, aeb_on: bool, k: int,
-                 pred: Predicted, params: np.ndarray
-                 ) -> tuple[float, float, float, bool, float, bool]:
-    """One step of a branch with its AEB state: (x', v', reward, contact, applied a, AEB
-    still on). A branch under ``AEB_B`` brakes until the AEB hands back, then acts SAFE."""
-    if behaviour == AEB_B and aeb_on:
-        gap, v_lead = leader(pred.front, pred.rear, pred.v, pred.in_path, k, x)
-        if aeb_released(v, gap, v_lead, params[P_AEB_RELEASE_THW]):
-            aeb_on = False
-    b = SAFE_B if behaviour == AEB_B and not aeb_on else behaviour
-    x1, v1, rew, hit = substep(x, v, b, k, pred, params, a_prev)
-    return x1, v1, rew, hit, (v1 - v) / params[P_DT], aeb_on
 
 
 @njit
@@ -228,66 +167,186 @@ def _simulate_tree(x0: float, v0: float, a0: float, tree: Branches, pred: Predic
     too). Returns ``(spine_rew (R, H), spine_coll (R,), roll_rew (B, H), roll_coll (B,))``
     where a contact step ``c`` means contact at the state after simulation step ``c`` (-1:
     none).
+
+    A step: under ``AEB_B`` the AEB's command, jerk-limited from the branch's last applied
+    acceleration, until :func:`warnsim.aeb.aeb_released` hands back (then SAFE); under SAFE
+    the driver's car following (the IDM, or the IDM with the CAH); under BLIND the free-road
+    IDM; under BRAKE the row's ``a_decelerate``; the driver's jerk limit, the vehicle's
+    limits, SUMO's integration, ``R_traj``, and the contact check at the new state.
+
+    All branches advance together, one simulation step of every live branch at a time
+    (spines from step 0, a rollout from its start step until its contact), with the step
+    written out once in this loop (as a function it took the prediction's arrays by value,
+    twice a step: measured on the paper's decisions, 59 us a tree branch by branch through
+    the function, 33 us swept inline). The leader that a
+    step's contact check finds at the new state is the one the branch's next step acts on
+    (the same scan at the same step and position), so it is kept, not searched again. A
+    rollout whose first steps repeat its spine's behaviours or an earlier sibling's
+    (:attr:`Branches.roll_parent`, ``roll_shared``: the same behaviours from the same state)
+    copies those steps. Each branch still gets exactly its own operations in its own order:
+    every number is the one a branch-by-branch loop gives (``tests/test_search.py``).
     """
     every, horizon = settings.every, settings.horizon
     spine_sched, roll_sched, roll_root, roll_step = tree.spine_sched, tree.roll_sched, \
         tree.roll_root, tree.roll_step
     spine_same, roll_same = tree.spine_same, tree.roll_same
+    roll_parent, roll_shared = tree.roll_parent, tree.roll_shared
+    front, rear, vp, in_path, a_now = pred.front, pred.rear, pred.v, pred.in_path, pred.a_now
     n_roots, n_steps = spine_sched.shape
     n_roll = roll_sched.shape[0]
-    xs = np.empty((n_roots, n_steps + 1))
+    n_br = n_roots + n_roll  # branch i: spine i (i < R), else rollout i - R
+    xs = np.empty((n_roots, n_steps + 1))  # the spines' states, where rollouts start
     vs = np.empty((n_roots, n_steps + 1))
     acc = np.empty((n_roots, n_steps + 1))  # applied acceleration of the step before
     spine_rew = np.zeros((n_roots, horizon))
     spine_coll = np.full(n_roots, -1, dtype=np.int64)
-    for r in range(n_roots):
-        same = spine_same[r]
-        if same >= 0:
-            xs[r] = xs[same]
-            vs[r] = vs[same]
-            acc[r] = acc[same]
-            spine_rew[r] = spine_rew[same]
-            spine_coll[r] = spine_coll[same]
-            continue
-        x = x0
-        v = v0
-        a = a0
-        on = True
-        xs[r, 0] = x
-        vs[r, 0] = v
-        acc[r, 0] = a
-        p_r = params[r]
-        for k in range(n_steps):
-            x, v, rew, hit, a, on = _step_branch(x, v, a, spine_sched[r, k], on, k, pred, p_r)
-            xs[r, k + 1] = x
-            vs[r, k + 1] = v
-            acc[r, k + 1] = a
-            if spine_coll[r] < 0:
-                spine_rew[r, k // every] += rew
-                if hit:
-                    spine_coll[r] = k
     roll_rew = np.zeros((n_roll, horizon))
     roll_coll = np.full(n_roll, -1, dtype=np.int64)
+    bx = np.empty(n_br)
+    bv = np.empty(n_br)
+    ba = np.empty(n_br)
+    bon = np.ones(n_br, dtype=np.bool_)
+    lead = np.empty(n_br, dtype=np.int64)  # the leader at the branch's present state
+    lgap = np.empty(n_br)
+    # each branch's last step (what a rollout that repeats it copies), and who repeats whom
+    o_rew = np.empty(n_br)
+    o_hit = np.empty(n_br, dtype=np.bool_)
+    parent = np.full(n_roll, -1, dtype=np.int64)
+    shared_to = np.zeros(n_roll, dtype=np.int64)  # the step from which it is its own
+    live = np.empty(n_br, dtype=np.int64)
+    src = np.empty(n_roots, dtype=np.int64)  # the spine whose states a row's rollouts take
+    n_live = 0
+    for r in range(n_roots):
+        src[r] = spine_same[r] if spine_same[r] >= 0 else r
+        xs[r, 0] = x0
+        vs[r, 0] = v0
+        acc[r, 0] = a0
+        if src[r] == r:
+            bx[r] = x0
+            bv[r] = v0
+            ba[r] = a0
+            lead[r], lgap[r] = leader_index(front, rear, in_path, 0, x0)
+            live[n_live] = r
+            n_live += 1
     for b in range(n_roll):
-        same = roll_same[b]
-        if same >= 0:
-            roll_rew[b] = roll_rew[same]
-            roll_coll[b] = roll_coll[same]
-            continue
-        s0 = roll_step[b] * every
-        r = roll_root[b]
-        x = xs[r, s0]
-        v = vs[r, s0]
-        a = acc[r, s0]
-        on = True
-        p_r = params[r]
-        for k in range(s0, n_steps):
-            x, v, rew, hit, a, on = _step_branch(x, v, a, roll_sched[b, k - s0], on, k, pred,
-                                                 p_r)
-            roll_rew[b, k // every] += rew
-            if hit:
-                roll_coll[b] = k
-                break
+        if roll_shared[b] > 0:
+            p = roll_parent[b]
+            if p < 0:
+                parent[b] = src[roll_root[b]]
+            elif roll_same[p] < 0:
+                parent[b] = n_roots + p
+            if parent[b] >= 0:
+                shared_to[b] = roll_step[b] * every + roll_shared[b]
+    order = np.empty(n_roll, dtype=np.int64)  # the rollouts by start step (in their order
+    at = 0  # among equals: a stable sort, by counting)
+    for t in range(horizon):
+        for b in range(n_roll):
+            if roll_step[b] == t:
+                order[at] = b
+                at += 1
+    nxt = 0
+    for k in range(n_steps):
+        while nxt < n_roll and roll_step[order[nxt]] * every == k:
+            b = order[nxt]
+            nxt += 1
+            if roll_same[b] >= 0:
+                continue
+            s = src[roll_root[b]]
+            i = n_roots + b
+            bx[i] = xs[s, k]
+            bv[i] = vs[s, k]
+            ba[i] = acc[s, k]
+            lead[i], lgap[i] = leader_index(front, rear, in_path, k, bx[i])
+            live[n_live] = i
+            n_live += 1
+        t = k // every  # the planner step (once per step: an integer division is slow)
+        kept = 0
+        for li in range(n_live):
+            i = live[li]
+            if i >= n_roots and k < shared_to[i - n_roots]:  # its parent's step, just made
+                pb = parent[i - n_roots]
+                rew, hit = o_rew[pb], o_hit[pb]
+                o_rew[i], o_hit[i] = rew, hit
+                roll_rew[i - n_roots, t] += rew
+                if hit:
+                    roll_coll[i - n_roots] = k
+                    continue
+                # (not the AEB's state: the shared steps have none, and a rollout's own
+                # starts afresh)
+                bx[i], bv[i], ba[i], lead[i], lgap[i] = bx[pb], bv[pb], ba[pb], lead[pb], \
+                    lgap[pb]
+                live[kept] = i
+                kept += 1
+                continue
+            if i < n_roots:
+                r = i
+                behaviour = spine_sched[r, k]
+            else:
+                r = roll_root[i - n_roots]
+                behaviour = roll_sched[i - n_roots, k - roll_step[i - n_roots] * every]
+            x, v, a_prev, on, j, gap = bx[i], bv[i], ba[i], bon[i], lead[i], lgap[i]
+            dt = params[r, P_DT]
+            # the AEB's hand-back, then the step
+            v_lead = vp[k, j] if j >= 0 else 0.0
+            if behaviour == AEB_B and on and aeb_released(v, gap, v_lead,
+                                                          params[r, P_AEB_RELEASE_THW]):
+                on = False
+            if behaviour == AEB_B and not on:
+                behaviour = SAFE_B
+            if behaviour == AEB_B:
+                a = aeb_accel(a_prev, v, gap, v_lead, leader_accel(vp, a_now, j, k, dt),
+                              params[r, AEB_PARAMS_AT:AEB_PARAMS_END])
+            else:
+                coeffs = (params[r, P_V0], params[r, P_T], params[r, P_S0], params[r, P_A],
+                          params[r, P_B], params[r, P_DELTA])
+                if behaviour == SAFE_B:
+                    if params[r, P_CAH] > 0.0:
+                        a = idm_cah_scalar(v, v_lead, gap, leader_accel(vp, a_now, j, k, dt),
+                                           coeffs, params[r, P_COOLNESS])
+                    else:
+                        a = idm_scalar(v, v_lead, gap, coeffs)
+                elif behaviour == BLIND_B:
+                    a = idm_scalar(v, v, math.inf, coeffs)
+                else:
+                    a = params[r, P_A_DECELERATE]
+                a = max(a, a_prev - params[r, P_JERK_MAX] * dt)  # the driver's jerk limit
+            lo = max(-params[r, P_DECEL_MAX], -v / dt)
+            a = min(max(a, lo), params[r, P_ACCEL_MAX])
+            v1 = max(v + a * dt, 0.0)
+            x1 = x + 0.5 * (v + v1) * dt
+            applied = (v1 - v) / dt
+            rew = -params[r, P_W_V] * (v - params[r, P_V_DESIRE]) ** 2 \
+                - params[r, P_W_ACC] * applied * applied
+            j1, gap1 = leader_index(front, rear, in_path, k + 1, x1)
+            hit = gap1 < 0.0
+            o_rew[i], o_hit[i] = rew, hit
+            a1 = (v1 - v) / dt
+            if i < n_roots:
+                xs[r, k + 1] = x1
+                vs[r, k + 1] = v1
+                acc[r, k + 1] = a1
+                if spine_coll[r] < 0:
+                    spine_rew[r, t] += rew
+                    if hit:
+                        spine_coll[r] = k
+            else:
+                roll_rew[i - n_roots, t] += rew
+                if hit:
+                    roll_coll[i - n_roots] = k
+                    continue
+            bx[i], bv[i], ba[i], bon[i], lead[i], lgap[i] = x1, v1, a1, on, j1, gap1
+            live[kept] = i
+            kept += 1
+        n_live = kept
+    for r in range(n_roots):
+        if src[r] != r:
+            xs[r] = xs[src[r]]
+            spine_rew[r] = spine_rew[src[r]]
+            spine_coll[r] = spine_coll[src[r]]
+    for b in range(n_roll):
+        if roll_same[b] >= 0:
+            roll_rew[b] = roll_rew[roll_same[b]]
+            roll_coll[b] = roll_coll[roll_same[b]]
     return spine_rew, spine_coll, roll_rew, roll_coll
 
 

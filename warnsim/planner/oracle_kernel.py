@@ -224,11 +224,15 @@ def _trigger_holds(m: np.ndarray, i: int, traj: Trajectories, step: Step) -> boo
 
 
 @njit(helper=True)
-def _script_step(man: np.ndarray, n_man: int, state: np.ndarray, i: int, ego_lane: int,
-                 traj: Trajectories, step: Step) -> int:
-    """:meth:`warnsim.script.ScriptRunner.step` of candidate ``i``'s runner (its rows
-    ``man``, ``n_man`` of them) on ``state`` (a row of :data:`STATE_FIELDS`), updated in
-    place; returns the lane to change to (-1: none)."""
+def _script_step(scripts: np.ndarray, r: int, n_man: int, states: np.ndarray, i: int,
+                 ego_lane: int, traj: Trajectories, step: Step) -> int:
+    """:meth:`warnsim.script.ScriptRunner.step` of candidate ``i``'s runner ``r`` (its rows
+    ``scripts[r]``, ``n_man`` of them) on its state ``states[r]`` (a row of
+    :data:`STATE_FIELDS`), updated in place; returns the lane to change to (-1: none). (The
+    whole arrays and the row's index, not the row: a caller that counts references would
+    count each row's view at every step.)"""
+    man = scripts[r]
+    state = states[r]
     t, dt = step.t, step.dt
     lane_change = -1
     idx = int(state[S_INDEX])
@@ -348,7 +352,7 @@ def oracle_trajectories(t: float, steps: int, dt: float, ego_s: float, ego_v: fl
         for j in range(n):
             r = runner[j]
             if r >= 0:
-                lane = _script_step(man[r], n_man[r], st[r], j, ego_lane, traj, step)
+                lane = _script_step(man, r, n_man[r], st, j, ego_lane, traj, step)
                 v[k + 1, j] = st[r, S_SPEED]
                 if lane >= 0:
                     has_target[j] = True

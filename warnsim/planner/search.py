@@ -39,6 +39,9 @@ class TreeStructure:
     roll_sched: np.ndarray  # (B, K) behaviours from its own start
     roll_prob: np.ndarray  # (B, W) probability of its outcome under each warning
     stay_prob: np.ndarray  # (H, W) probability that the spine's mode is unchanged
+    roll_parent: np.ndarray  # (B,) the branch whose first steps it repeats: -1 the spine,
+    # else an earlier rollout from the same step (kernel.Branches')
+    roll_shared: np.ndarray  # (B,) how many steps from its start it repeats them
 
 
 @dataclass(frozen=True)
@@ -54,17 +57,41 @@ class RootBatch:
     spine_same: np.ndarray  # (R,) an earlier row of the same mode whose spine never brakes
     roll_same: np.ndarray  # (B,) that row's same rollout, where neither it nor its spine
     # before it brakes (the rows then differ only in a deceleration they never use), or -1
+    roll_parent: np.ndarray  # (B,) the structures' roll_parent, as rows of the batch
+    roll_shared: np.ndarray  # (B,)
 
     @cached_property
     def branches(self) -> kernel.Branches:
         """The schedules as the kernels take them (built once per batch)."""
         return kernel.Branches(self.spine_sched, self.roll_root, self.roll_step,
-                               self.roll_sched, self.spine_same, self.roll_same)
+                               self.roll_sched, self.spine_same, self.roll_same,
+                               self.roll_parent, self.roll_shared)
 
     @cached_property
     def outcomes(self) -> kernel.Outcomes:
         """The warnings' probabilities as the kernels take them (built once per batch)."""
         return kernel.Outcomes(self.roll_prob, self.stay_prob)
+
+
+def _repeats(spine_sched: np.ndarray, start: np.ndarray, roll_sched: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Which branch each rollout repeats over its first steps, and for how many: its spine
+    (-1) or an earlier rollout from the same step (its index), whichever shares the longer
+    run of behaviours from the rollout's start (the same behaviours from the same state:
+    the same steps), never through an ``AEB_B`` step (a rollout's AEB starts afresh)."""
+    n_k = spine_sched.shape[0]
+    parent = np.full(len(start), -1, dtype=np.int64)
+    shared = np.zeros(len(start), dtype=np.int64)
+    for b, s0 in enumerate(start.tolist()):
+        own = roll_sched[b, :n_k - s0]
+        candidates = [(-1, spine_sched[s0:])] + [
+            (c, roll_sched[c, :n_k - s0]) for c in range(b) if start[c] == s0]
+        for c, other in candidates:
+            same = (own == other) & (own != AEB_B)
+            n = int(np.argmin(same)) if not same.all() else len(own)
+            if n > shared[b]:
+                parent[b], shared[b] = c, n
+    return parent, shared
 
 
 MAX_BATCHES = 4096
@@ -192,11 +219,32 @@ class TreeSearch:
         for b, (t, j) in enumerate(zip(steps, modes, strict=True)):
             n = self.n_steps - t * self.every
             roll_sched[b, :n] = self.schedules[j, :n]
+        spine_sched = self.schedules[root].copy()
+        parent, shared = _repeats(spine_sched, np.array(steps, dtype=np.int64) * self.every,
+                                  roll_sched)
         return TreeStructure(
-            spine_sched=self.schedules[root].copy(), spine_modes=spine_modes,
+            spine_sched=spine_sched, spine_modes=spine_modes,
             roll_step=np.array(steps, dtype=np.int64), roll_mode=np.array(modes, dtype=np.intp),
             roll_sched=roll_sched, roll_prob=np.array(probs).reshape(len(steps), N_W),
-            stay_prob=stay)
+            stay_prob=stay, roll_parent=parent, roll_shared=shared)
+
+    @cached_property
+    def every_tree(self) -> tuple[np.ndarray, ...]:
+        """Every root mode's tree, stacked as :class:`~warnsim.planner.decision_kernel.Planning`
+        takes them: ``(spine_sched (m, K), roll_start (m + 1,), roll_step, roll_sched,
+        roll_prob, stay_prob (m, H, W), roll_parent, roll_shared)``; mode ``i``'s rollouts are
+        rows
+        ``roll_start[i]:roll_start[i + 1]``, in :meth:`structure`'s order (a batch of roots
+        is these rows, one root after another)."""
+        structs = [self.structure(r) for r in range(len(self.space))]
+        start = np.cumsum([0, *(len(s.roll_step) for s in structs)], dtype=np.int64)
+        return (np.stack([s.spine_sched for s in structs]), start,
+                np.concatenate([s.roll_step for s in structs]).astype(np.int64),
+                np.concatenate([s.roll_sched for s in structs]),
+                np.concatenate([s.roll_prob for s in structs]),
+                np.stack([s.stay_prob for s in structs]),
+                np.concatenate([s.roll_parent for s in structs]).astype(np.int64),
+                np.concatenate([s.roll_shared for s in structs]).astype(np.int64))
 
     def batch(self, roots: Sequence[int]) -> RootBatch:
         """The trees of ``roots`` stacked for the kernel (cached per root set: a POMDP's set
@@ -208,6 +256,9 @@ class TreeSearch:
                 self._batches.clear()
             structs = [self.structure(r) for r in roots]
             spine_same, roll_same = self._same(roots, structs)
+            start = np.cumsum([0] + [len(s.roll_step) for s in structs])
+            roll_parent = np.concatenate([np.where(s.roll_parent >= 0, s.roll_parent + start[i],
+                                                   -1) for i, s in enumerate(structs)])
             b = self._batches[key] = RootBatch(
                 spine_sched=np.stack([s.spine_sched for s in structs]),
                 roll_root=np.concatenate([np.full(len(s.roll_step), i, dtype=np.int64)
@@ -216,7 +267,9 @@ class TreeSearch:
                 roll_sched=np.concatenate([s.roll_sched for s in structs]),
                 roll_prob=np.concatenate([s.roll_prob for s in structs]),
                 stay_prob=np.stack([s.stay_prob for s in structs]),
-                spine_same=spine_same, roll_same=roll_same)
+                spine_same=spine_same, roll_same=roll_same,
+                roll_parent=roll_parent.astype(np.int64),
+                roll_shared=np.concatenate([s.roll_shared for s in structs]))
         return b
 
     def _same(self, roots: Sequence[int], structs: list[TreeStructure]

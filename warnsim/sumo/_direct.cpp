@@ -12,6 +12,7 @@
 
 #include <dlfcn.h>
 
+#include <chrono>
 #include <cstdint>
 #include <exception>
 #include <string>
@@ -208,11 +209,16 @@ void ws_buffers(double* out, int64_t* lane, int64_t* edge, int64_t n_out) {
 //   3: set the ego's speed to x, step SUMO and read the scene into ws_buffers' buffers
 //      (ws_advance's count); 5: the same with read_all's light read; 6: read_all's full read
 //      alone (after a light one);
-//   4: 1 when the ego is the collider or the victim of a collision of the last step, else 0.
+//   4: 1 when the ego is the collider or the victim of a collision of the last step, else 0;
+//   7: the steady clock's reading in nanoseconds (how long a decision made in the loop took).
 // -2 when SUMO refused the call (ws_error says why), -1 when the buffers are not the binding's.
 int64_t ws_call(int64_t op, int64_t i, double x, double y) {
     if (op == 3 || op == 5) return advance(x, bound_out, bound_lane, bound_edge, bound_n, op == 5);
     if (op == 6) return read_all(bound_out, bound_lane, bound_edge, bound_n, false);
+    if (op == 7) {
+        return std::chrono::duration_cast<std::chrono::nanoseconds>(
+            std::chrono::steady_clock::now().time_since_epoch()).count();
+    }
     if (bound_n != static_cast<int64_t>(ids.size()) || i < 0 || i >= bound_n) {
         error = "vehicle " + std::to_string(i) + " of a binding of " +
             std::to_string(ids.size());

@@ -25,17 +25,19 @@ from __future__ import annotations
 import contextlib
 import os
 from collections.abc import Iterator
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from warnsim import _jit
 from warnsim.estimator import PAIRWISE_BLOCK
+from warnsim.planner import decision_kernel as dk
 from warnsim.planner import oracle_kernel as ok
 from warnsim.script import ScriptState
 from warnsim.sumo import direct
 from warnsim.sumo.segment_kernel import (
     COLLIDED,
+    DECIDE,
     DONE,
     HANDED_BACK,
     LOST,
@@ -51,8 +53,8 @@ if TYPE_CHECKING:
     from warnsim.estimator import BeliefFilter
     from warnsim.sumo.world import SumoWorld
 
-__all__ = ["COLLIDED", "DONE", "HANDED_BACK", "LOOPS", "LOST", "REFUSED", "CompiledSteps",
-           "available", "enabled", "switched_off"]
+__all__ = ["COLLIDED", "DECIDE", "DONE", "HANDED_BACK", "LOOPS", "LOST", "REFUSED",
+           "CompiledSteps", "KernelDecisions", "available", "enabled", "switched_off"]
 
 LOOPS = ("compiled", "python")
 """What ``WARNSIM_LOOP`` may ask for (unset: ``compiled`` wherever it serves)."""
@@ -122,6 +124,61 @@ _SCRIPTS: dict[int, tuple[Any, tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
 _POW = [c_pow_address()]
 
 
+def _no_plan() -> tuple:
+    """A :class:`~warnsim.planner.decision_kernel.Planning`'s fields of the kernel's types
+    for an episode whose decisions are Python's (the kernel never reads it)."""
+    f, i = np.zeros((1, 1)), np.zeros(1, dtype=np.int64)
+    return (0, 0.0, 0, 0.0, np.zeros((1, 1), dtype=np.int8), i, i,
+            np.zeros((1, 1), dtype=np.int8), f, np.zeros((1, 1, 1)), i, i, f, 1, 1, 1.0, 0.0,
+            np.zeros(1), 1, 1.0, i, i, np.zeros((1, 1, 1)), i, f, 0, 0.0,
+            dk.batch_buffers(np.zeros((1, 1), dtype=np.int8), np.zeros((1, 1), dtype=np.int8),
+                             f, np.zeros((1, 1, 1))))
+
+
+_NO_PLAN = _no_plan()
+_BUFFERS: dict[tuple, tuple[np.ndarray, ...]] = {}
+
+
+def _decision_buffers(times: tuple[float, ...], n_dec: int, m: int, horizon: int
+                      ) -> tuple[np.ndarray, ...]:
+    """:class:`~warnsim.sumo.segment_kernel.Decisions`' arrays from ``times`` to
+    ``scratch``, for ``n_dec`` decisions over ``m`` modes: one set per shape in a process
+    (episodes run one after another; the kernel writes a decision's numbers before they
+    are read, and its count starts at 0 here)."""
+    key = (times, n_dec, m, horizon)
+    out = _BUFFERS.get(key)
+    if out is None:
+        n_w = len(WarningLevel)
+        if len(_BUFFERS) >= 16:
+            _BUFFERS.clear()
+        out = _BUFFERS[key] = (
+            np.array(times, dtype=float), np.zeros(n_dec, dtype=np.int64),
+            np.zeros(n_dec, dtype=np.int64), np.zeros(n_dec, dtype=np.int64),
+            np.zeros((n_dec, n_w)), np.zeros((n_dec, n_w)), np.zeros((n_dec, m), dtype=np.int64),
+            np.zeros((n_dec, m)), np.zeros((n_dec, horizon), dtype=np.int64),
+            np.zeros(n_dec, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(n_w))
+    out[10][0] = 0  # made
+    return out
+
+
+class KernelDecisions(NamedTuple):
+    """The decisions a call of the kernel made, one list entry per decision: its step, its
+    warning (an index of :class:`~warnsim.warning.WarningLevel`), the log's numbers (the
+    roots and their weights: the first ``n_roots`` of a row) and its time (ms)."""
+
+    k: list[int]
+    chosen: list[int]
+    n_roots: list[int]
+    roots: list[list[int]]
+    weights: list[list[float]]
+    q: list[list[float]]
+    risk: list[list[float]]
+    plans: list[list[int]]
+    wall_ms: list[float]
+
+
+
+
 class CompiledSteps:
     """One episode's binding of :func:`run_steps`: the world's buffers and the driver's, the
     estimator's and the scripts' state as the kernel takes them, read back after each call
@@ -129,7 +186,8 @@ class CompiledSteps:
 
     def __init__(self, world: SumoWorld, driver: GroundTruthDriver, belief: BeliefFilter,
                  n_steps: int, record: bool, reward: tuple[float, float, float], every: int,
-                 silent: bool) -> None:
+                 silent: bool, plan: tuple | None = None,
+                 times: tuple[float, ...] = ()) -> None:
         reader = world._direct
         assert reader is not None
         self.world, self.driver, self.belief, self.reader = world, driver, belief, reader
@@ -149,7 +207,23 @@ class CompiledSteps:
         """Every step's driver mode the kernel made (an index into the driver's space)."""
         self.beliefs = np.zeros((n_steps if record else 1, m))
         """With ``record``: every step's belief the kernel made (before its correction)."""
-        self._episode = (*reward, self.rows, self.modes, self.beliefs, record, every, silent)
+        self.decides = plan is not None and not silent
+        """Whether the kernel makes the method's decisions after a call's first (a paper
+        planner's, :meth:`~warnsim.methods.planners.PlannerMethod.compiled_planning`): a call
+        then runs to the episode's end, or to a decision it leaves to Python (:data:`DECIDE`)."""
+        self.warned = np.full(n_steps, -1, dtype=np.int64)
+        """Each step's warning decided in the kernel (-1: none decided there)."""
+        tr = driver.transition
+        self._decisions: tuple[Any, ...] = (
+            plan if self.decides else _NO_PLAN, *_decision_buffers(
+                times if self.decides else (0.0,), n_steps // every + 1 if self.decides else 1,
+                m, plan[14] if plan is not None and self.decides else 1),
+            np.ascontiguousarray(tr._cumulative, dtype=float),
+            np.ascontiguousarray(tr._last, dtype=np.int64), bool(driver.responds),
+            driver.aeb is not None)
+        self._read = 0  # the kernel's decisions read back so far
+        self._episode = (*reward, self.rows, self.modes, self.beliefs, record, every,
+                         self.decides, silent, self._decisions)
         self._world = (reader.call, _POW[0], float(world.dt), float(sc.lane_width), reader.out,
                        reader.lane, reader.edge, world._len, world._wid, reader.centres,
                        reader.starts)
@@ -177,15 +251,39 @@ class CompiledSteps:
     @classmethod
     def of(cls, world: SumoWorld, driver: GroundTruthDriver, belief: BeliefFilter,
            n_steps: int, record: bool, reward: tuple[float, float, float], plain: bool,
-           every: int, silent: bool) -> CompiledSteps | None:
+           every: int, silent: bool, method: Any = None,
+           times: tuple[float, ...] = ()) -> CompiledSteps | None:
         """The binding of this episode, or ``None`` where its steps need the Python loop
         (``plain``: exact perception, no camera, no independent AEB layer, no per-step
         ``observe``; the rest is read here: the direct read, the paper's filter); ``every``:
-        the steps between two decisions; ``silent``: the method never warns."""
+        the steps between two decisions; ``silent``: the method never warns; ``method``:
+        whose decisions the kernel makes where it can
+        (:meth:`~warnsim.methods.planners.PlannerMethod.compiled_planning`), at the steps'
+        times ``times``."""
         if (not available() or not plain or world._direct is None or belief.joint is not None
                 or belief._work is None or len(belief.space) > PAIRWISE_BLOCK):
             return None
-        return cls(world, driver, belief, n_steps, record, reward, every, silent)
+        plan = None
+        planning = getattr(method, "compiled_planning", None)
+        if planning is not None and not silent:
+            plan = planning(belief, world._ids, tuple(r.vid for r in world.scripts.runners))
+        return cls(world, driver, belief, n_steps, record, reward, every, silent, plan, times)
+
+    def decisions_made(self) -> KernelDecisions | None:
+        """The decisions the kernel made since the last time this was asked (``None``:
+        none), as columns of Python numbers; :attr:`warned` is brought up to date."""
+        (_, _, ks, chosen, n_roots, q, risk, roots, weights, plans, ns, made,
+         *_) = self._decisions
+        a, b = self._read, int(made[0])
+        self._read = b
+        if a == b:
+            return None
+        self.warned[ks[a:b]] = chosen[a:b]
+        widest = int(n_roots[a:b].max())
+        return KernelDecisions(ks[a:b].tolist(), chosen[a:b].tolist(), n_roots[a:b].tolist(),
+                               roots[a:b, :widest].tolist(), weights[a:b, :widest].tolist(),
+                               q[a:b].tolist(), risk[a:b].tolist(), plans[a:b].tolist(),
+                               (ns[a:b] / 1e6).tolist())
 
     def raise_for(self, how: int) -> None:
         """Raise the error of a call that ended :data:`LOST` (the vehicle SUMO lost, named as
@@ -231,7 +329,7 @@ class CompiledSteps:
         driver.used_uniforms(int(state[2]))
         driver.a_prev = float(self._a_prev[0])
         belief.belief = self._beliefs[int(self._which[0])].copy()
-        if how in (DONE, COLLIDED):  # else the Python loop's correction sets it
+        if how in (DONE, COLLIDED, DECIDE):  # else the Python loop's correction sets it
             belief.just_expired = self._just_expired.copy()
         for r, runner in enumerate(self._runners):
             s = states[r].tolist()

@@ -24,20 +24,24 @@ from warnsim import _jit, numpy_loops
 from warnsim._jit import njit
 from warnsim.driver import _driver_action, _py_max
 from warnsim.estimator import _filter_step
+from warnsim.planner import decision_kernel as dk
 from warnsim.planner import oracle_kernel as ok
 from warnsim.scene import leader_ttc
 
-OP_SPEED, OP_LANE, OP_SUBLANE, OP_STEP, OP_COLLIDED, OP_STEP_LIGHT, OP_READ = range(7)
-"""``ws_call``'s operations (``_direct.cpp``): a step whose scene the Python loop does not
-read is read light (without the lateral speeds, the ego's acceleration and y), and read
-whole again where the loop ends early."""
+OP_SPEED, OP_LANE, OP_SUBLANE, OP_STEP, OP_COLLIDED, OP_STEP_LIGHT, OP_READ, OP_CLOCK = range(8)
+"""``ws_call``'s operations (``_direct.cpp``): a step whose scene neither the Python loop nor
+a decision in the kernel reads is read light (without the lateral speeds, the ego's
+acceleration and y), and read whole again where the loop ends early; ``OP_CLOCK`` reads the
+steady clock (ns), which times a decision made in the kernel."""
 
-DONE, COLLIDED, HANDED_BACK, LOST, REFUSED = range(5)
+DONE, COLLIDED, HANDED_BACK, LOST, REFUSED, DECIDE = range(6)
 """How :func:`run_steps` ended: every step made; the ego collided in the last step made
 (that step complete); the last step's rest is the Python loop's (SUMO stepped: the belief's
 fallback); SUMO lost a vehicle in the last step (the read's ``bad`` count); SUMO refused a
 call (``ws_call``'s code: the reader's :meth:`~warnsim.sumo.direct.DirectReader.error` says
-why)."""
+why); the next step's decision is the Python loop's (a take-over that starts the AEB: the
+kernel decided it, and leaves the decision, the step and everything after to Python, which
+decides the same)."""
 
 def _call_intrinsic() -> Any:
     """numba's intrinsic that calls ``ws_call`` by its address: ``call(fn, op, i, x, y)``
@@ -229,7 +233,8 @@ class Carry(NamedTuple):
     """The episode's reward so far."""
     warning: int
     """The warning decided at the first step, whose prediction (eq. 6) the kernel makes
-    first (``belief @ transitions[warning]``, numpy's product); -1: none decided."""
+    first (``belief @ transitions[warning]``, numpy's product); -1: none decided;
+    :data:`DECIDE_FIRST`: the kernel makes the first step's decision too (:class:`Decisions`)."""
 
 
 class Episode(NamedTuple):
@@ -252,12 +257,75 @@ class Episode(NamedTuple):
     """Whether to write ``beliefs``."""
     every: int
     """Steps between two decisions."""
+    decides: bool
+    """The kernel makes the method's decisions after the first (``decisions``)."""
     silent: bool
     """The method never warns (:meth:`~warnsim.methods.WarningMethod.never_warns`): the
     kernel makes its decisions after the first, each ``none`` -- the driver's transition draw
     (``T(., none)`` keeps every mode, so only the draw) and the estimator's prediction
     (:meth:`~warnsim.driver.GroundTruthDriver.warn`,
     :meth:`~warnsim.estimator.BeliefFilter.predict`)."""
+    decisions: tuple
+    """The fields of the :class:`Decisions` (read with ``decides``)."""
+
+
+class Decisions(NamedTuple):
+    """A paper planner's decisions made in the kernel
+    (:func:`~warnsim.planner.decision_kernel.decide`) and the driver's response to them;
+    ``n`` decisions at most."""
+
+    plan: tuple
+    """The fields of a :class:`~warnsim.planner.decision_kernel.Planning`."""
+    times: np.ndarray
+    """``(n_steps,)``: each step's time (s), the Python loop's ``round(k * dt, 9)``."""
+    k: np.ndarray
+    """``(n,)`` int64: each decision's step; written."""
+    chosen: np.ndarray
+    """``(n,)`` int64: its warning; written."""
+    n_roots: np.ndarray
+    """``(n,)`` int64: its number of root modes; written."""
+    q: np.ndarray
+    """``(n, W)``: its Q; written."""
+    risk: np.ndarray
+    """``(n, W)``: its risk; written."""
+    roots: np.ndarray
+    """``(n, m)`` int64: its root modes; written."""
+    weights: np.ndarray
+    """``(n, m)``: their weights; written."""
+    plans: np.ndarray
+    """``(n, H)`` int64: its plan; written."""
+    ns: np.ndarray
+    """``(n,)`` int64: how long it took (ns, the steady clock); written."""
+    made: np.ndarray
+    """``(1,)`` int64: how many were made; written."""
+    scratch: np.ndarray
+    """``(W,)``: room for a product."""
+    cumulative: np.ndarray
+    """``(W, md, md)``: the driver's transition rows, cumulated
+    (:meth:`~warnsim.transition.TransitionModel.sample`'s)."""
+    last: np.ndarray
+    """``(W, md)`` int64: each row's last outcome of positive probability."""
+    responds: bool
+    """The driver responds to text, voice and alarm."""
+    aeb: bool
+    """A take-over starts the AEB (the kernel then hands the decision to Python)."""
+
+
+DECIDE_FIRST = -2
+""":class:`Carry`'s ``warning`` when the kernel decides at the call's first step."""
+
+
+@njit(helper=True)
+def _bisect_right(row: np.ndarray, u: float) -> int:
+    """``bisect.bisect_right(row, u)``: how many of the sorted ``row`` are at most ``u``."""
+    lo, hi = 0, row.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if u < row[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
 
 
 @njit(helper=True)
@@ -276,7 +344,8 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
     loop's: :class:`Carry`), the others whole.
 
     The ``*_fields``: the fields of a :class:`Carry`, a :class:`World`, a :class:`Driver`, a
-    :class:`Filter`, a :class:`ScriptSet` and an :class:`Episode`, as plain tuples (numba's
+    :class:`Filter`, a :class:`ScriptSet` and an :class:`Episode` (its ``decisions`` the
+    fields of :class:`Decisions`), as plain tuples (numba's
     dispatcher types a named tuple by its class and field names on every call, a plain tuple
     by its items alone: :func:`~warnsim.planner.oracle_kernel.oracle_trajectories`).
 
@@ -287,10 +356,12 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
     carry, world, driver = Carry(*carry_fields), World(*world_fields), Driver(*driver_fields)
     filt, scripts = Filter(*filter_fields), ScriptSet(*script_fields)
     ep = Episode(*episode_fields)
+    dec = Decisions(*ep.decisions)
     fn, dt, lane_width, buf = world.call, world.dt, world.lane_width, world.buf
     lanes, edges, length, width = world.lanes, world.edges, world.length, world.width
     centres, starts = world.centres, world.starts
     state, a_prev, noise, sigma = driver.state, driver.a_prev, driver.noise, driver.sigma
+    uniforms = driver.uniforms
     behaviour, advance, numbers = driver.behaviour, driver.advance, _numbers(driver.numbers)
     f_numbers, lik = _numbers(filt.numbers), (filt.lik[0], filt.lik[1], filt.lik[2],
                                               filt.lik[3], filt.lik[4])
@@ -309,15 +380,40 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
     traj = ok.Trajectories(buf[0:1, 1:], buf[2:3, 1:], length)
     for k in range(k0, k_end):
         ego_s, v = buf[0, 0], buf[2, 0]
+        ego_lane_y = centres[starts[edges[0]] + lanes[0]]
         if k > k0:
-            ego_lane_y = centres[starts[edges[0]] + lanes[0]]
             li, gap, v_lead, ttc, a_lead = leader_ttc(
                 buf[0, 1:], buf[1, 1:], length, width, buf[2, 1:], buf[3, 1:],
                 (ego_s, ego_lane_y, lane_width, v))
+        if k > k0 or carry.warning == DECIDE_FIRST:
             if ep.silent and k % ep.every == 0:  # a decision, none: T(., none) keeps the
                 state[2] += 1  # driver's mode (the binding checked), GroundTruthDriver.warn
                 # draws its uniform all the same; BeliefFilter.predict's product
                 numpy_loops.vecmat(beliefs[which[0]], filt.transitions[0],
+                                   beliefs[1 - which[0]], filt.work)
+                which[0] = 1 - which[0]
+            elif ep.decides and k % ep.every == 0:  # the method's decision
+                t0 = _ws_call(fn, OP_CLOCK, 0, 0.0, 0.0)
+                i = dec.made[0]
+                e = edges[0]
+                w, n_r = dk.decide(
+                    beliefs[which[0]], dec.times[k],
+                    (ego_s, v, buf[3, 0], buf[0, 1:], buf[1, 1:], buf[2, 1:], buf[3, 1:], length,
+                     width), (ego_lane_y, lane_width, centres[starts[e]:starts[e + 1]]), st,
+                    dec.plan, (dec.q[i], dec.risk[i], dec.roots[i], dec.weights[i],
+                               dec.plans[i], dec.scratch), filt.work)
+                if w == dk.TAKEOVER and dec.aeb:  # it starts the AEB: the Python loop's
+                    return DECIDE, k, total, a_before
+                dec.ns[i] = _ws_call(fn, OP_CLOCK, 0, 0.0, 0.0) - t0
+                dec.k[i], dec.chosen[i], dec.n_roots[i] = k, w, n_r
+                dec.made[0] = i + 1
+                u = uniforms[state[2]]  # GroundTruthDriver.warn: its uniform, its sample
+                state[2] += 1
+                if dec.responds or w == dk.TAKEOVER:
+                    mode = state[0]
+                    j = _bisect_right(dec.cumulative[w, mode], u)
+                    state[0] = min(j, dec.last[w, mode])
+                numpy_loops.vecmat(beliefs[which[0]], filt.transitions[w],
                                    beliefs[1 - which[0]], filt.work)
                 which[0] = 1 - which[0]
         mode = state[0]
@@ -338,7 +434,7 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
         step = ok.Step(0, t, dt, ego_s, v)
         for r in range(n_man.shape[0]):  # the scripted vehicles' commands, in order
             j = owner[r]
-            lane = ok._script_step(man[r], n_man[r], st[r], j - 1, ego_lane, traj, step)
+            lane = ok._script_step(man, r, n_man[r], st, j - 1, ego_lane, traj, step)
             idx = int(st[r, ok.S_INDEX])
             shift = 0.0
             if idx < n_man[r] and st[r, ok.S_RUNNING] > 0.0 and \
@@ -351,7 +447,9 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
                 return REFUSED, k, total, a_before
             if _ws_call(fn, OP_SPEED, j, st[r, ok.S_SPEED], 0.0) < 0:
                 return REFUSED, k, total, a_before
-        light = k < k_end - 1  # the call's last step is read whole: the scene Python builds
+        # the call's last step is read whole (the scene Python builds), and with decisions
+        # in the kernel the step before each (the ego's acceleration: the tree's start)
+        light = k < k_end - 1 and not (ep.decides and (k + 1) % ep.every == 0)
         bad = _ws_call(fn, OP_STEP_LIGHT if light else OP_STEP, 0, v_next, 0.0)
         if bad != 0:
             return (REFUSED, k, total, a_before) if bad < 0 else (LOST, k + 1, total, a_before)

@@ -1,0 +1,102 @@
+"""The C library's ``pow(x, 4.0)`` (the IDM's ``(v / v0) ** delta`` at ``delta = 4``), bit for
+bit, mostly without calling it.
+
+``pow`` is the dearest operation of the searcher's simulation step (measured: about a third
+of a decision's tree). For ``y = 4`` the exact ``x^4`` is cheap: ``x * x`` is exactly
+``h + l`` with ``l = fma(x, x, -h)``, and ``(h + l)^2`` likewise, so :func:`pow4` has the
+exact value ``T`` of ``x^4`` to about ``2^-100`` relative, and its rounding ``r``. Whenever
+``T`` lies within 0.4 ULP of ``r``, every double other than ``r`` is more than 0.6 ULP from
+``T``; the C library's ``pow`` is never further than 0.54 ULP from the exact power (glibc
+since 2.28, from Arm's optimized-routines, whose error analysis gives 0.52 ULP with FMA,
+0.54 without; glibc before 2.28 rounded ``pow`` correctly), so it returns ``r``. Otherwise
+(about one power in five) :func:`pow4` calls ``pow``. ``tests/test_exact_pow.py`` holds the
+two equal on millions of arguments, near halfway cases included.
+
+Arguments outside ``(1e-60, 1e60)`` (zero, subnormal powers, infinities, NaN) and exponents
+other than 4 go to ``pow`` as they are. Without compilation (``WARNSIM_NO_JIT``) the same
+function is plain ``x ** y``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from warnsim import _jit
+from warnsim._jit import njit
+
+
+def _fma_intrinsic() -> Any:
+    """numba's intrinsic for LLVM's ``llvm.fma.f64``: ``x * y + z`` rounded once (the CPU's
+    FMA instruction, or the C library's exact ``fma`` where the CPU has none)."""
+    from llvmlite import ir
+    from numba.core import types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def fma(typingctx: Any, x: Any, y: Any, z: Any) -> Any:
+        sig = types.float64(types.float64, types.float64, types.float64)
+
+        def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
+            f64 = ir.DoubleType()
+            fn = builder.module.declare_intrinsic("llvm.fma", [f64],
+                                                  ir.FunctionType(f64, [f64, f64, f64]))
+            return builder.call(fn, list(values))
+
+        return sig, codegen
+
+    return fma
+
+
+def _cast_intrinsic(to_int: bool) -> Any:
+    """numba's intrinsic reading a float64's bits as an int64 (``to_int``) or the reverse
+    (LLVM's ``bitcast``: no conversion)."""
+    from llvmlite import ir
+    from numba.core import types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def cast(typingctx: Any, x: Any) -> Any:
+        sig = types.int64(types.float64) if to_int else types.float64(types.int64)
+
+        def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
+            return builder.bitcast(values[0], ir.IntType(64) if to_int else ir.DoubleType())
+
+        return sig, codegen
+
+    return cast
+
+
+_EXPONENT = 0x7FF0000000000000
+"""A float64's exponent bits."""
+_MANTISSA = 0x000FFFFFFFFFFFFF
+"""Its mantissa's."""
+
+
+if _jit.JIT_ENABLED:
+    _fma = _fma_intrinsic()
+    _bits = _cast_intrinsic(True)
+    _float = _cast_intrinsic(False)
+
+    @njit(helper=True)
+    def pow4(x: float, y: float) -> float:
+        """``x ** y`` as the C library's ``pow`` gives it (see the module's docstring)."""
+        if y != 4.0 or not (x > 1e-60 and x < 1e60):
+            return x ** y
+        h = x * x
+        lo = _fma(x, x, -h)  # x^2 = h + lo exactly
+        p = h * h
+        e = _fma(h, h, -p)  # h^2 = p + e exactly
+        t = e + (2.0 * h * lo + lo * lo)  # x^4 = p + t, to ~2^-100 relative
+        r = p + t
+        d = (p - r) + t  # x^4 - r (p - r is exact: r is within a few ULP of p)
+        b = _bits(r)
+        # r's ULP: its exponent less 52 (r is normal here); at a power of two the ULP
+        # below, half of it
+        ulp = _float((b & _EXPONENT) - ((52 if b & _MANTISSA else 53) << 52))
+        if abs(d) <= 0.4 * ulp:
+            return r
+        return x ** y
+else:  # pragma: no cover - the plain-Python kernels
+    def pow4(x: float, y: float) -> float:
+        """``x ** y`` (without compilation: Python's, the C library's ``pow``)."""
+        return x ** y
