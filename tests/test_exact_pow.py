@@ -67,8 +67,10 @@ def test_both_of_pow4s_ways_are_taken() -> None:
             b = _bits(r)
             ulp = _float((b & 0x7FF0000000000000) -
                          ((52 if b & 0x000FFFFFFFFFFFFF else 53) << 52))
-            n += abs(d) <= 0.4 * ulp
+            n += abs(d) <= (0.47 if 2.0 ** -10 <= x <= 16.0 else 0.4) * ulp
         return n / xs.shape[0]
 
     share = shortcut_share(np.random.default_rng(3).uniform(0.0, 1.5, 200_000))
-    assert 0.6 < share < 0.95, share
+    assert 0.85 < share < 0.97, share  # 0.94 expected: |d| is about uniform in 0.5 ULP
+    outside = shortcut_share(np.random.default_rng(3).uniform(20.0, 1e4, 200_000))
+    assert 0.7 < outside < 0.9, outside

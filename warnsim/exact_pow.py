@@ -4,13 +4,19 @@ bit, mostly without calling it.
 ``pow`` is the dearest operation of the searcher's simulation step (measured: about a third
 of a decision's tree). For ``y = 4`` the exact ``x^4`` is cheap: ``x * x`` is exactly
 ``h + l`` with ``l = fma(x, x, -h)``, and ``(h + l)^2`` likewise, so :func:`pow4` has the
-exact value ``T`` of ``x^4`` to about ``2^-100`` relative, and its rounding ``r``. Whenever
-``T`` lies within 0.4 ULP of ``r``, every double other than ``r`` is more than 0.6 ULP from
-``T``; the C library's ``pow`` is never further than 0.54 ULP from the exact power (glibc
-since 2.28, from Arm's optimized-routines, whose error analysis gives 0.52 ULP with FMA,
-0.54 without; glibc before 2.28 rounded ``pow`` correctly), so it returns ``r``. Otherwise
-(about one power in five) :func:`pow4` calls ``pow``. ``tests/test_exact_pow.py`` holds the
-two equal on millions of arguments, near halfway cases included.
+exact value ``T`` of ``x^4`` to about ``2^-100`` relative, and its rounding ``r``.
+
+The C library's ``pow`` is glibc's: since 2.28 Arm's optimized-routines ``pow``
+(``math/pow.c``), whose error analysis bounds its result to ``ulperr_exp + |y ln x| *
+relerr_log * 2^53`` ULP from the exact power, ``ulperr_exp`` 0.509 ULP (0.511 without FMA)
+and ``relerr_log`` 1.3 * 2^-68 (1.5 * 2^-68 without FMA): at most 0.513 ULP where
+``|4 ln x| <= 28`` (``2^-10 <= x <= 16``), at most 0.54 everywhere; before 2.28 glibc's
+``pow`` was correctly rounded. Whenever ``T`` lies within ``c`` ULP of ``r``, every double
+other than ``r`` is more than ``1 - c`` ULP from ``T``, so a ``pow`` within ``1 - c`` ULP
+returns ``r``: :func:`pow4` returns ``r`` for ``c`` = 0.47 in that range (``pow`` within
+0.53 ULP), 0.4 elsewhere (within 0.6), and calls ``pow`` otherwise (about one power in
+sixteen, one in five outside the range). ``tests/test_exact_pow.py`` holds the two equal on
+millions of arguments, halfway cases' neighbourhoods included.
 
 Arguments outside ``(1e-60, 1e60)`` (zero, subnormal powers, infinities, NaN) and exponents
 other than 4 go to ``pow`` as they are. Without compilation (``WARNSIM_NO_JIT``) the same
@@ -93,7 +99,9 @@ if _jit.JIT_ENABLED:
         # r's ULP: its exponent less 52 (r is normal here); at a power of two the ULP
         # below, half of it
         ulp = _float((b & _EXPONENT) - ((52 if b & _MANTISSA else 53) << 52))
-        if abs(d) <= 0.4 * ulp:
+        # how far from r's rounding boundaries pow's result is certain to be r (module's
+        # docstring): 0.47 ULP where |4 ln x| <= 28, 0.4 elsewhere
+        if abs(d) <= (0.47 if 2.0 ** -10 <= x <= 16.0 else 0.4) * ulp:
             return r
         return x ** y
 else:  # pragma: no cover - the plain-Python kernels

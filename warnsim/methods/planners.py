@@ -24,10 +24,27 @@ from warnsim.transition import TransitionModel
 from warnsim.warning import WARNINGS, WarningLevel
 
 
-@functools.lru_cache(maxsize=16)
 def tree_search(cfg: Config, model: DriverModel, every: int) -> TreeSearch:
     """One searcher per (configuration, driver model, decision period): its tree structures
-    are cached across the episodes of a process."""
+    are cached across the episodes of a process (found by the objects' identities first:
+    hashing a configuration walks all of it, once an episode)."""
+    key = (id(cfg), id(model), every)
+    hit = _SEARCHES.get(key)
+    if hit is not None and hit[0] is cfg and hit[1] is model:
+        return hit[2]
+    search = _tree_search(cfg, model, every)
+    if len(_SEARCHES) >= 64:
+        _SEARCHES.clear()
+    _SEARCHES[key] = (cfg, model, search)
+    return search
+
+
+_SEARCHES: dict[tuple[int, int, int], tuple[Config, DriverModel, TreeSearch]] = {}
+
+
+@functools.lru_cache(maxsize=16)
+def _tree_search(cfg: Config, model: DriverModel, every: int) -> TreeSearch:
+    """:func:`tree_search` by the objects' values."""
     dt = model.step_length
     space = ModeSpace.cached(seconds_to_steps(cfg.driver.T_D.nominal, dt),
                              seconds_to_steps(cfg.driver.T_R.nominal, dt))

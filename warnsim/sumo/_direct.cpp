@@ -69,9 +69,10 @@ bool resolve(void* lib, F& f, const char* name) {
     return f != nullptr;
 }
 
-// ws_read, or (light) without what the compiled loop does not read between two decisions:
-// every lateral speed, and the ego's acceleration and lateral position (its y).
-int64_t read_all(double* out, int64_t* lane, int64_t* edge, int64_t n_out, bool light) {
+// ws_read, or (light 1) without what the compiled loop does not read between two decisions:
+// every lateral speed, and the ego's acceleration and lateral position (its y); light 2: the
+// same with the ego's acceleration (where a decision in the loop follows: its tree's start).
+int64_t read_all(double* out, int64_t* lane, int64_t* edge, int64_t n_out, int light) {
     const int64_t n = static_cast<int64_t>(ids.size());
     if (n_out != n) {  // buffers of another binding: writing would overrun them
         error = "the buffers hold " + std::to_string(n_out) + " vehicles, the binding " +
@@ -84,9 +85,9 @@ int64_t read_all(double* out, int64_t* lane, int64_t* edge, int64_t n_out, bool 
         try {
             const double p = lane_position(vid);
             out[2 * n + i] = speed(vid);
-            const bool all = !light || i > 0;  // the others' y and a are the loop's
-            if (all) out[3 * n + i] = acceleration(vid);
-            if (!light) out[4 * n + i] = lateral_speed(vid);
+            const bool all = light == 0 || i > 0;  // the others' y and a are the loop's
+            if (all || light == 2) out[3 * n + i] = acceleration(vid);
+            if (light == 0) out[4 * n + i] = lateral_speed(vid);
             const double py = all ? lateral_lane_position(vid) : 0.0;
             const int li = lane_index(vid);
             lane[i] = li;
@@ -130,7 +131,7 @@ int64_t guarded(F&& f) {
 
 // ws_advance, with read_all's light read if asked.
 int64_t advance(double ego_speed, double* out, int64_t* lane, int64_t* edge, int64_t n_out,
-                bool light) {
+                int light) {
     if (n_out != static_cast<int64_t>(ids.size())) return read_all(out, lane, edge, n_out, light);
     const int64_t code = guarded([&] {
         set_speed(ids[0], ego_speed);
@@ -184,7 +185,7 @@ void ws_bind(const char** vids, int64_t n, const char** edges, int64_t n_edges,
 // are offsets[e] + lane position and centres[e][lane] + lateral lane position, the sums
 // the Python read forms (one IEEE addition each). Returns how many vehicles were not read.
 int64_t ws_read(double* out, int64_t* lane, int64_t* edge, int64_t n_out) {
-    return read_all(out, lane, edge, n_out, false);
+    return read_all(out, lane, edge, n_out, 0);
 }
 
 // Set the ego's speed for the coming step, step SUMO and read the scene (ws_read's count);
@@ -192,7 +193,7 @@ int64_t ws_read(double* out, int64_t* lane, int64_t* edge, int64_t n_out) {
 // (ws_error says why).
 int64_t ws_advance(double ego_speed, double* out, int64_t* lane, int64_t* edge,
                    int64_t n_out) {
-    return advance(ego_speed, out, lane, edge, n_out, false);
+    return advance(ego_speed, out, lane, edge, n_out, 0);
 }
 
 // The buffers ws_call's step reads the scene into (ws_read's; the binding's size).
@@ -210,11 +211,15 @@ void ws_buffers(double* out, int64_t* lane, int64_t* edge, int64_t n_out) {
 //      (ws_advance's count); 5: the same with read_all's light read; 6: read_all's full read
 //      alone (after a light one);
 //   4: 1 when the ego is the collider or the victim of a collision of the last step, else 0;
-//   7: the steady clock's reading in nanoseconds (how long a decision made in the loop took).
+//   7: the steady clock's reading in nanoseconds (how long a decision made in the loop took);
+//   8: 3 with read_all's light read and the ego's acceleration.
 // -2 when SUMO refused the call (ws_error says why), -1 when the buffers are not the binding's.
 int64_t ws_call(int64_t op, int64_t i, double x, double y) {
-    if (op == 3 || op == 5) return advance(x, bound_out, bound_lane, bound_edge, bound_n, op == 5);
-    if (op == 6) return read_all(bound_out, bound_lane, bound_edge, bound_n, false);
+    if (op == 3 || op == 5 || op == 8) {
+        return advance(x, bound_out, bound_lane, bound_edge, bound_n,
+                       op == 3 ? 0 : op == 5 ? 1 : 2);
+    }
+    if (op == 6) return read_all(bound_out, bound_lane, bound_edge, bound_n, 0);
     if (op == 7) {
         return std::chrono::duration_cast<std::chrono::nanoseconds>(
             std::chrono::steady_clock::now().time_since_epoch()).count();

@@ -28,11 +28,13 @@ from warnsim.planner import decision_kernel as dk
 from warnsim.planner import oracle_kernel as ok
 from warnsim.scene import leader_ttc
 
-OP_SPEED, OP_LANE, OP_SUBLANE, OP_STEP, OP_COLLIDED, OP_STEP_LIGHT, OP_READ, OP_CLOCK = range(8)
-"""``ws_call``'s operations (``_direct.cpp``): a step whose scene neither the Python loop nor
-a decision in the kernel reads is read light (without the lateral speeds, the ego's
-acceleration and y), and read whole again where the loop ends early; ``OP_CLOCK`` reads the
-steady clock (ns), which times a decision made in the kernel."""
+(OP_SPEED, OP_LANE, OP_SUBLANE, OP_STEP, OP_COLLIDED, OP_STEP_LIGHT, OP_READ, OP_CLOCK,
+ OP_STEP_DECIDE) = range(9)
+"""``ws_call``'s operations (``_direct.cpp``): a step whose scene the Python loop does not
+read is read light (without the lateral speeds, the ego's acceleration and y; with the ego's
+acceleration before a decision made in the kernel, its tree's start), and read whole again
+where the loop ends early; ``OP_CLOCK`` reads the steady clock (ns), which times a decision
+made in the kernel."""
 
 DONE, COLLIDED, HANDED_BACK, LOST, REFUSED, DECIDE = range(6)
 """How :func:`run_steps` ended: every step made; the ego collided in the last step made
@@ -402,7 +404,12 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
                      width), (ego_lane_y, lane_width, centres[starts[e]:starts[e + 1]]), st,
                     dec.plan, (dec.q[i], dec.risk[i], dec.roots[i], dec.weights[i],
                                dec.plans[i], dec.scratch), filt.work)
-                if w == dk.TAKEOVER and dec.aeb:  # it starts the AEB: the Python loop's
+                if w == dk.TAKEOVER and dec.aeb:  # it starts the AEB: the Python loop's,
+                    if k > k0:  # on the whole scene (the last step's read was light)
+                        bad = _ws_call(fn, OP_READ, 0, 0.0, 0.0)
+                        if bad != 0:
+                            return (REFUSED, k, total, a_before) if bad < 0 else \
+                                (LOST, k, total, a_before)
                     return DECIDE, k, total, a_before
                 dec.ns[i] = _ws_call(fn, OP_CLOCK, 0, 0.0, 0.0) - t0
                 dec.k[i], dec.chosen[i], dec.n_roots[i] = k, w, n_r
@@ -447,10 +454,11 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
                 return REFUSED, k, total, a_before
             if _ws_call(fn, OP_SPEED, j, st[r, ok.S_SPEED], 0.0) < 0:
                 return REFUSED, k, total, a_before
-        # the call's last step is read whole (the scene Python builds), and with decisions
-        # in the kernel the step before each (the ego's acceleration: the tree's start)
-        light = k < k_end - 1 and not (ep.decides and (k + 1) % ep.every == 0)
-        bad = _ws_call(fn, OP_STEP_LIGHT if light else OP_STEP, 0, v_next, 0.0)
+        # the call's last step is read whole (the scene Python builds)
+        light = k < k_end - 1
+        op = OP_STEP if not light else OP_STEP_DECIDE if ep.decides and \
+            (k + 1) % ep.every == 0 else OP_STEP_LIGHT
+        bad = _ws_call(fn, op, 0, v_next, 0.0)
         if bad != 0:
             return (REFUSED, k, total, a_before) if bad < 0 else (LOST, k + 1, total, a_before)
         collided = _ws_call(fn, OP_COLLIDED, 0, 0.0, 0.0)
