@@ -47,30 +47,27 @@ def test_pow4_is_the_c_librarys_pow_bit_for_bit() -> None:
 
 
 def test_both_of_pow4s_ways_are_taken() -> None:
-    """The shortcut (the exact x^4 within 0.4 ULP of its rounding) and the call of pow (the
-    rest): a test of equality above that only ever took one of them would test half."""
+    """The shortcut (the exact x^4 certain to be pow's) and the call of pow (the rest), as
+    pow4 takes them (its helper, ``shortcut``): a test of equality above that only ever took
+    one of them would test half."""
     from numba import njit
 
-    from warnsim.exact_pow import _bits, _float, _fma
+    from warnsim.exact_pow import _GLIBC, shortcut
+
+    if not _GLIBC:
+        pytest.skip("pow4 is plain ** on another C library")
 
     @njit(cache=False)
     def shortcut_share(xs: np.ndarray) -> float:
         n = 0
-        for x in xs:  # pow4's test, step by step
-            h = x * x
-            lo = _fma(x, x, -h)
-            p = h * h
-            e = _fma(h, h, -p)
-            t = e + (2.0 * h * lo + lo * lo)
-            r = p + t
-            d = (p - r) + t
-            b = _bits(r)
-            ulp = _float((b & 0x7FF0000000000000) -
-                         ((52 if b & 0x000FFFFFFFFFFFFF else 53) << 52))
-            n += abs(d) <= (0.47 if 2.0 ** -10 <= x <= 16.0 else 0.4) * ulp
+        for x in xs:
+            n += shortcut(x)[1]
         return n / xs.shape[0]
 
-    share = shortcut_share(np.random.default_rng(3).uniform(0.0, 1.5, 200_000))
+    rng = np.random.default_rng(3)
+    share = shortcut_share(rng.uniform(0.0, 1.5, 200_000))
     assert 0.85 < share < 0.97, share  # 0.94 expected: |d| is about uniform in 0.5 ULP
-    outside = shortcut_share(np.random.default_rng(3).uniform(20.0, 1e4, 200_000))
+    outside = shortcut_share(rng.uniform(20.0, 1e4, 200_000))
     assert 0.7 < outside < 0.9, outside
+    powers = np.array([2.0 ** -k for k in range(1, 30)])  # x^4 a power of two: pow
+    assert shortcut_share(powers) == 0.0

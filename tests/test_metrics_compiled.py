@@ -24,10 +24,15 @@ def test_episode_measures_are_the_references_bit_for_bit() -> None:
         gap, v, v_lead = rng.normal(5, 6, n), rng.normal(5, 4, n), rng.normal(5, 4, n)
         a = rng.normal(0, 3, int(rng.integers(0, 200)))
         for arr in (gap, v, v_lead, a):
-            if len(arr) and rng.random() < 0.4:
-                arr[rng.integers(len(arr), size=3)] = specials[rng.integers(len(specials))]
+            if len(arr) and rng.random() < 0.4:  # several specials, signed zeros mixed
+                at = rng.integers(len(arr), size=int(rng.integers(1, 12)))
+                arr[at] = specials[rng.integers(len(specials), size=len(at))]
         if rng.random() < 0.3:
             v = np.abs(v)
+        if rng.random() < 0.25 and n:  # no gap below zero, zeros of both signs: the minimum
+            gap = np.abs(gap)  # is a zero, which numpy's reduction picks
+            gap[rng.integers(n, size=int(rng.integers(1, 12)))] = 0.0
+            gap[rng.integers(n, size=int(rng.integers(1, 12)))] = -0.0
         with np.errstate(all="ignore"):
             ref = metrics.episode_measures_reference(gap, v, v_lead, a, 0.1)
         got = metrics.episode_measures(gap, v, v_lead, a, 0.1)

@@ -164,3 +164,28 @@ def test_rollouts_that_repeat_a_branch_give_the_same_bits_as_simulated() -> None
         for g, w in zip(got, want, strict=True):
             assert g.tobytes() == w.tobytes(), f"scene {i}"
     assert shared_steps > 1000  # the trees do repeat steps
+
+
+def test_the_sweep_gives_the_branch_by_branch_simulations_bits() -> None:
+    """The kernel's sweep (every live branch a step at a time, the step inline, a rollout
+    copying the steps it repeats) against the branch-by-branch simulation it replaced
+    (``reference_tree.py``): every reward, every contact step, bit for bit, on random scenes
+    with the AEB's take-over branches, repeated roots whose rows differ in their BRAKE
+    deceleration (the rows a learnt braking plans, copied where they never brake) and every
+    predictor."""
+    from reference_tree import simulate_tree as branch_by_branch
+
+    from warnsim.planner import kernel
+
+    fast, _, space = searchers(10)
+    rng = np.random.default_rng(17)
+    for i in range(120):
+        scene, pred = dangerous_scene(rng, 10)
+        modes = [int(r) for r in rng.choice(len(space), size=2, replace=False)]
+        roots = [modes[0], modes[0], modes[0], modes[1]]  # a mode at three decelerations
+        brake = [-4.0, -6.5, -2.5, -4.0]
+        b = fast.batch(roots)
+        args = (float(scene.ego_s), float(scene.ego_v), float(scene.ego_a), tuple(b.branches),
+                tuple(pred.arrays), fast.param_rows(len(roots), brake), tuple(fast.settings))
+        for got, want in zip(kernel.simulate_tree(*args), branch_by_branch(*args), strict=True):
+            assert got.tobytes() == want.tobytes(), f"scene {i}, roots {roots}"

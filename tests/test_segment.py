@@ -407,7 +407,9 @@ class _Decided:
 KERNEL_DECIDES = {
     "paper": BLIND,
     "bound": {**BLIND, "planner.max_collision_risk": 0.01},
-    "bound_zero": {**BLIND, "planner.max_collision_risk": 0.0},  # take-overs, no AEB
+    "bound_zero": {**BLIND, "planner.max_collision_risk": 0.0},  # take-overs to the AEB
+    "reflex_takeover": {**BLIND, "takeover.model": "reflex", "planner.takeover_cost": 0.0,
+                        "planner.max_collision_risk": 0.0},  # take-overs made in the kernel
     "non_responder": {**BLIND, "driver.non_responder_share": 1.0},
     "safe_driver": CONFIGS["safe_driver"],
 }
@@ -435,6 +437,9 @@ def test_the_kernel_makes_a_paper_planners_decisions(config: str, method: str, t
         assert all(ms > 0.0 for _, ms in r.decision_wall_ms)
     if config != "safe_driver":
         assert warned > 0  # decisions that warn, not only none
+    if config == "reflex_takeover":  # the reflex brake: the kernel decided the take-overs
+        r = run_episode(sc, cfg, make_method(method), seed=1, d_gap=8.5, record_steps=False)
+        assert r.summary.n_takeover > 0 and decided.left == 0
 
 
 def test_a_takeover_that_starts_the_aeb_is_decided_in_python(

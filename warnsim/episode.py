@@ -420,7 +420,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 if kernel_made is not None:
                     assert isinstance(method, PlannerMethod)  # (compiled_planning's)
                     # (a paper planner's own log: as_log's checks hold by construction)
-                    decisions += method.kernel_rows(kernel_made, times, belief)
+                    decisions += method.kernel_rows(kernel_made, times)
                     for j, w, ms in zip(kernel_made.k, kernel_made.chosen,
                                         kernel_made.wall_ms, strict=True):
                         wall_ms.append((times[j], ms))
@@ -451,6 +451,8 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 scene = world.buffered_scene()
                 if how == DECIDE:  # step k's decision is this loop's
                     python_decides = k
+                    if k == k0:  # no step made: the loop's top samples step k again
+                        del tally.gaps[-1], tally.speeds[-1], tally.lead_speeds[-1]
                 if how in (DONE, DECIDE):
                     continue
                 world.collisions_of_step()

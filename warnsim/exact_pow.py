@@ -12,19 +12,21 @@ relerr_log * 2^53`` ULP from the exact power, ``ulperr_exp`` 0.509 ULP (0.511 wi
 and ``relerr_log`` 1.3 * 2^-68 (1.5 * 2^-68 without FMA): at most 0.513 ULP where
 ``|4 ln x| <= 28`` (``2^-10 <= x <= 16``), at most 0.54 everywhere; before 2.28 glibc's
 ``pow`` was correctly rounded. Whenever ``T`` lies within ``c`` ULP of ``r``, every double
-other than ``r`` is more than ``1 - c`` ULP from ``T``, so a ``pow`` within ``1 - c`` ULP
-returns ``r``: :func:`pow4` returns ``r`` for ``c`` = 0.47 in that range (``pow`` within
+other than ``r`` is more than ``1 - c`` ULP from ``T`` (unless ``r`` is a power of two, whose
+neighbour below is half an ULP from it: those call ``pow``), so a ``pow`` within ``1 - c``
+ULP returns ``r``: :func:`pow4` returns ``r`` for ``c`` = 0.47 in that range (``pow`` within
 0.53 ULP), 0.4 elsewhere (within 0.6), and calls ``pow`` otherwise (about one power in
 sixteen, one in five outside the range). ``tests/test_exact_pow.py`` holds the two equal on
 millions of arguments, halfway cases' neighbourhoods included.
 
 Arguments outside ``(1e-60, 1e60)`` (zero, subnormal powers, infinities, NaN) and exponents
-other than 4 go to ``pow`` as they are. Without compilation (``WARNSIM_NO_JIT``) the same
-function is plain ``x ** y``.
+other than 4 go to ``pow`` as they are. With another C library than glibc, and without
+compilation (``WARNSIM_NO_JIT``), the same function is plain ``x ** y``.
 """
 
 from __future__ import annotations
 
+import platform
 from typing import Any
 
 from warnsim import _jit
@@ -78,16 +80,19 @@ _MANTISSA = 0x000FFFFFFFFFFFFF
 """Its mantissa's."""
 
 
-if _jit.JIT_ENABLED:
+_GLIBC = platform.libc_ver()[0] == "glibc"
+"""Whether the C library is glibc, whose ``pow``'s error bound the shortcut rests on."""
+
+
+if _jit.JIT_ENABLED and _GLIBC:
     _fma = _fma_intrinsic()
     _bits = _cast_intrinsic(True)
     _float = _cast_intrinsic(False)
 
     @njit(helper=True)
-    def pow4(x: float, y: float) -> float:
-        """``x ** y`` as the C library's ``pow`` gives it (see the module's docstring)."""
-        if y != 4.0 or not (x > 1e-60 and x < 1e60):
-            return x ** y
+    def shortcut(x: float) -> tuple[float, bool]:
+        """(``x^4`` rounded, whether ``pow(x, 4.0)`` is certain to be it) for ``x`` in
+        ``(1e-60, 1e60)`` (the module's docstring)."""
         h = x * x
         lo = _fma(x, x, -h)  # x^2 = h + lo exactly
         p = h * h
@@ -96,13 +101,25 @@ if _jit.JIT_ENABLED:
         r = p + t
         d = (p - r) + t  # x^4 - r (p - r is exact: r is within a few ULP of p)
         b = _bits(r)
-        # r's ULP: its exponent less 52 (r is normal here); at a power of two the ULP
-        # below, half of it
-        ulp = _float((b & _EXPONENT) - ((52 if b & _MANTISSA else 53) << 52))
-        # how far from r's rounding boundaries pow's result is certain to be r (module's
-        # docstring): 0.47 ULP where |4 ln x| <= 28, 0.4 elsewhere
-        if abs(d) <= (0.47 if 2.0 ** -10 <= x <= 16.0 else 0.4) * ulp:
-            return r
+        if not b & _MANTISSA:  # a power of two: a neighbour is half an ULP off
+            return r, False
+        ulp = _float((b & _EXPONENT) - (52 << 52))  # r is normal here
+        # how far from r's rounding boundaries pow's result is certain to be r: 0.47 ULP
+        # where |4 ln x| <= 28, 0.4 elsewhere
+        return r, abs(d) <= (0.47 if 2.0 ** -10 <= x <= 16.0 else 0.4) * ulp
+
+    @njit(helper=True)
+    def pow4(x: float, y: float) -> float:
+        """``x ** y`` as the C library's ``pow`` gives it (see the module's docstring)."""
+        if y != 4.0 or not (x > 1e-60 and x < 1e60):
+            return x ** y
+        r, certain = shortcut(x)
+        return r if certain else x ** y
+elif _jit.JIT_ENABLED:  # pragma: no cover - another C library: its own pow throughout
+    @njit(helper=True)
+    def pow4(x: float, y: float) -> float:
+        """``x ** y`` (the C library's ``pow``: not glibc, whose error bound the shortcut
+        needs)."""
         return x ** y
 else:  # pragma: no cover - the plain-Python kernels
     def pow4(x: float, y: float) -> float:

@@ -50,12 +50,16 @@ def episode_measures(gap: np.ndarray, v: np.ndarray, v_lead: np.ndarray, a: np.n
     """The per-episode columns: ``min_gap``, ``min_ttc``, ``min_thw``, ``max_drac``,
     ``max_decel`` (magnitude, 0 if it never brakes) and ``max_jerk`` (magnitude).
 
-    In one compiled pass (:func:`_measures`: every episode ends with it), the same floats as
-    :func:`episode_measures_reference`, this module's numpy (tested)."""
+    In one compiled pass (:func:`_measures`: every episode ends with it) but ``min_gap``
+    (``np.min``: the others' ties are all ``0.0``, a gap's may be signed zeros), the same
+    floats as :func:`episode_measures_reference`, this module's numpy (tested)."""
     gap, v, v_lead, a = (np.ascontiguousarray(x, dtype=float) for x in (gap, v, v_lead, a))
     if len(v) != len(gap) or len(v_lead) != len(gap):
         raise ValueError("gap, v and v_lead must have one length")
-    return dict(zip(MEASURES, _measures(gap, v, v_lead, a, float(dt)), strict=True))
+    out = dict(zip(MEASURES, _measures(gap, v, v_lead, a, float(dt)), strict=True))
+    if len(gap):  # numpy's own minimum: its unrolled reduction picks its own of -0.0 and 0.0
+        out["min_gap"] = float(np.min(gap))
+    return out
 
 
 MEASURES = ("min_gap", "min_ttc", "min_thw", "max_drac", "max_decel", "max_jerk")

@@ -184,8 +184,7 @@ class PlannerMethod(WarningMethod):
             log["hypotheses"] = hypotheses
         return log
 
-    def kernel_rows(self, made: Any, times: tuple[float, ...], belief: BeliefFilter
-                    ) -> list[dict[str, Any]]:
+    def kernel_rows(self, made: Any, times: tuple[float, ...]) -> list[dict[str, Any]]:
         """The decision log's rows (``t``, :meth:`log_of`'s columns, ``chosen``) of the
         decisions the compiled loop made (a :class:`~warnsim.sumo.segment.KernelDecisions`),
         as :meth:`decide` and the episode log them; the last one's log is then this method's
@@ -208,7 +207,7 @@ class PlannerMethod(WarningMethod):
             row["plan"] = text
             if bound:
                 row.update(zip(_RISK_KEYS, risk, strict=True))
-                row["bound_binding"] = int(w != max(range(len(q)), key=q.__getitem__))
+                row["bound_binding"] = int(w != int(np.argmax(q)))
             row["chosen"] = WARNINGS[w]
             rows.append(row)
         if rows:

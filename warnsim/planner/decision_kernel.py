@@ -41,7 +41,8 @@ TAKEOVER = 4
 
 class Planning(NamedTuple):
     """A searcher's trees for every root mode, its numbers and the oracle's scripts, as
-    :func:`decide` takes them (:func:`warnsim.sumo.segment.planning_of` builds them)."""
+    :func:`decide` takes them (:meth:`~warnsim.methods.planners.PlannerMethod.compiled_planning`
+    builds them)."""
 
     rule: int
     """:data:`POMDP_RULE` or :data:`MDP_RULE`."""
@@ -64,8 +65,9 @@ class Planning(NamedTuple):
     stay_prob: np.ndarray
     """``(m, H, W)``: each root mode's spine staying, per planner step and warning."""
     roll_parent: np.ndarray
-    """``(B,)`` int64: the branch a rollout repeats first (-1 its spine, else a rollout of
-    its mode: a row here; :class:`~warnsim.planner.kernel.Branches`')."""
+    """``(B,)`` int64: the branch a rollout repeats first (-1 its spine, else another rollout
+    of its mode, by its index among the mode's rollouts;
+    :class:`~warnsim.planner.kernel.Branches`')."""
     roll_shared: np.ndarray
     """``(B,)`` int64: for how many steps."""
     params: np.ndarray

@@ -340,7 +340,6 @@ def _simulate_tree(x0: float, v0: float, a0: float, tree: Branches, pred: Predic
         n_live = kept
     for r in range(n_roots):
         if src[r] != r:
-            xs[r] = xs[src[r]]
             spine_rew[r] = spine_rew[src[r]]
             spine_coll[r] = spine_coll[src[r]]
     for b in range(n_roll):

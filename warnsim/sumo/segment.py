@@ -16,8 +16,15 @@ the paper's filter (no belief over the driver's BRAKE deceleration); and it runs
 AEB does not brake. A step whose belief has no finite weight (the estimator's fallback) it
 hands back to the Python loop after SUMO's step, with what that step's rest needs; a call
 SUMO refused or a vehicle it lost ends the episode with the Python loop's error
-(:meth:`CompiledSteps.raise_for`). ``WARNSIM_LOOP=python`` (or :func:`switched_off`) runs
-every step in Python.
+(:meth:`CompiledSteps.raise_for`).
+
+Decisions stay the Python loop's except two kinds, which the kernel makes too: a method that
+never warns (``none``), and the paper's ``pomdp`` and ``mdp`` with the oracle
+(:meth:`~warnsim.methods.planners.PlannerMethod.compiled_planning`,
+:func:`~warnsim.planner.decision_kernel.decide`), whose log rows Python writes after the call
+(:meth:`CompiledSteps.decisions_made`); a take-over that starts the AEB it leaves to Python
+(:data:`DECIDE`). ``WARNSIM_LOOP=python`` (or :func:`switched_off`) runs every step and
+decision in Python.
 """
 
 from __future__ import annotations
@@ -177,8 +184,6 @@ class KernelDecisions(NamedTuple):
     wall_ms: list[float]
 
 
-
-
 class CompiledSteps:
     """One episode's binding of :func:`run_steps`: the world's buffers and the driver's, the
     estimator's and the scripts' state as the kernel takes them, read back after each call
@@ -208,7 +213,7 @@ class CompiledSteps:
         self.beliefs = np.zeros((n_steps if record else 1, m))
         """With ``record``: every step's belief the kernel made (before its correction)."""
         self.decides = plan is not None and not silent
-        """Whether the kernel makes the method's decisions after a call's first (a paper
+        """Whether the kernel makes the method's decisions, a call's first too (a paper
         planner's, :meth:`~warnsim.methods.planners.PlannerMethod.compiled_planning`): a call
         then runs to the episode's end, or to a decision it leaves to Python (:data:`DECIDE`)."""
         self.warned = np.full(n_steps, -1, dtype=np.int64)
@@ -301,7 +306,8 @@ class CompiledSteps:
         """Steps ``k0`` .. ``k_end - 1`` in the kernel (:func:`run_steps`; ``first``: step
         ``k0``'s leader, ``a_before``: the acceleration applied in the step before, ``total``:
         the reward so far, ``warning``: the one decided at ``k0``, whose prediction the kernel
-        makes, or -1), the driver, the belief, the scripts and the world's clock brought
+        makes, or -1, or :data:`~warnsim.sumo.segment_kernel.DECIDE_FIRST`: the kernel decides
+        at ``k0``), the driver, the belief, the scripts and the world's clock brought
         up to date after it: ``(how it ended, the next step, the reward, a_before)``. With
         :data:`HANDED_BACK` the belief is the one the last step's correction starts from."""
         if direct.bound_reader() is not self.reader:  # the buffers ws_call reads into
@@ -329,7 +335,8 @@ class CompiledSteps:
         driver.used_uniforms(int(state[2]))
         driver.a_prev = float(self._a_prev[0])
         belief.belief = self._beliefs[int(self._which[0])].copy()
-        if how in (DONE, COLLIDED, DECIDE):  # else the Python loop's correction sets it
+        # else the Python loop's correction sets it (and a call that made no step left it)
+        if how in (DONE, COLLIDED) or (how == DECIDE and k_next > k0):
             belief.just_expired = self._just_expired.copy()
         for r, runner in enumerate(self._runners):
             s = states[r].tolist()

@@ -260,7 +260,8 @@ class Episode(NamedTuple):
     every: int
     """Steps between two decisions."""
     decides: bool
-    """The kernel makes the method's decisions after the first (``decisions``)."""
+    """The kernel makes the method's decisions (``decisions``; the call's first too when
+    :class:`Carry`'s ``warning`` is :data:`DECIDE_FIRST`)."""
     silent: bool
     """The method never warns (:meth:`~warnsim.methods.WarningMethod.never_warns`): the
     kernel makes its decisions after the first, each ``none`` -- the driver's transition draw
@@ -342,8 +343,8 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
               driver_fields: tuple, filter_fields: tuple, script_fields: tuple,
               episode_fields: tuple) -> tuple[int, int, float, float]:
     """Steps ``k0`` to ``k_end - 1`` of an episode, as :func:`warnsim.episode.run_episode`
-    makes them: step ``k0`` from its action on (its leader and its decision are the Python
-    loop's: :class:`Carry`), the others whole.
+    makes them: step ``k0`` from its action on (its leader is the Python loop's, and its
+    decision too unless the kernel makes it: :class:`Carry`), the others whole.
 
     The ``*_fields``: the fields of a :class:`Carry`, a :class:`World`, a :class:`Driver`, a
     :class:`Filter`, a :class:`ScriptSet` and an :class:`Episode` (its ``decisions`` the
@@ -353,8 +354,8 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
 
     Returns ``(how it ended, the next step, the episode's reward, a_before)`` (``a_before``:
     the acceleration applied in the last step made whole): ``how`` one of :data:`DONE` ...
-    :data:`REFUSED`; with :data:`HANDED_BACK` the last step made (``next - 1``) had SUMO's
-    step, not its rest."""
+    :data:`DECIDE`; with :data:`HANDED_BACK` the last step made (``next - 1``) had SUMO's
+    step, not its rest; with :data:`DECIDE` step ``next`` has not begun."""
     carry, world, driver = Carry(*carry_fields), World(*world_fields), Driver(*driver_fields)
     filt, scripts = Filter(*filter_fields), ScriptSet(*script_fields)
     ep = Episode(*episode_fields)
