@@ -420,7 +420,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 if kernel_made is not None:
                     assert isinstance(method, PlannerMethod)  # (compiled_planning's)
                     # (a paper planner's own log: as_log's checks hold by construction)
-                    decisions += method.kernel_rows(kernel_made, times)
+                    decisions += method.kernel_rows(kernel_made, times, belief)
                     for j, w, ms in zip(kernel_made.k, kernel_made.chosen,
                                         kernel_made.wall_ms, strict=True):
                         wall_ms.append((times[j], ms))

@@ -184,34 +184,26 @@ class PlannerMethod(WarningMethod):
             log["hypotheses"] = hypotheses
         return log
 
-    def kernel_rows(self, made: Any, times: tuple[float, ...]) -> list[dict[str, Any]]:
+    def kernel_rows(self, made: Any, times: tuple[float, ...], belief: BeliefFilter
+                    ) -> list[dict[str, Any]]:
         """The decision log's rows (``t``, :meth:`log_of`'s columns, ``chosen``) of the
         decisions the compiled loop made (a :class:`~warnsim.sumo.segment.KernelDecisions`),
         as :meth:`decide` and the episode log them; the last one's log is then this method's
-        :meth:`last_decision`. (The compiled loop serves the paper's filter and the oracle:
-        no deceleration belief, no hypotheses to log.)"""
+        :meth:`last_decision`."""
         labels = self.space.labels
-        bound = self.cfg.planner.max_collision_risk is not None
         rows = []
         for k, w, n, roots, weights, q, risk, plan in zip(
                 made.k, made.chosen, made.n_roots, made.roots, made.weights, made.q, made.risk,
                 made.plans, strict=True):
-            text = _PLANS.get(tuple(plan))
+            key = tuple(plan)
+            text = _PLANS.get(key)
             if text is None:
                 if len(_PLANS) >= 4096:
                     _PLANS.clear()
-                text = _PLANS[tuple(plan)] = " ".join([WARNINGS[j] for j in plan])
-            row: dict[str, Any] = {"t": times[k], "roots": ";".join([
-                f"{labels[r]}:{x:.6g}" for r, x in zip(roots[:n], weights[:n], strict=True)])}
-            row.update(zip(_Q_KEYS, q, strict=True))
-            row["plan"] = text
-            if bound:
-                row.update(zip(_RISK_KEYS, risk, strict=True))
-                row["bound_binding"] = int(w != int(np.argmax(q)))
-            row["chosen"] = WARNINGS[w]
-            rows.append(row)
-        if rows:
-            self._log = {c: v for c, v in rows[-1].items() if c not in ("t", "chosen")}
+                text = _PLANS[key] = " ".join([WARNINGS[j] for j in plan])
+            self._log = self.log_of([labels[r] for r in roots[:n]], weights[:n], q, text,
+                                    risk, WarningLevel(w), belief)
+            rows.append({"t": times[k], **self._log, "chosen": WARNINGS[w]})
         return rows
 
     def compiled_planning(self, belief: BeliefFilter, ids: tuple[str, ...],
@@ -243,7 +235,11 @@ class PlannerMethod(WarningMethod):
                        else (dk.MDP_RULE, p.Th_safety))
         m = len(self.space)
         params = search.param_rows(m, [brake] * m)
-        runner, state_of, man, n_man, vtype = _oracle_rows(oracle, ids, runner_vids)
+        # the oracle's scripts and IDM rows with every scene vehicle a candidate (triggers'
+        # targets as scene indices), and each vehicle's runner
+        runner, man, n_man, vtype, _ = oracle._candidates(ids)
+        state_of = np.array([runner_vids.index(v) if v in runner_vids else -1 for v in ids],
+                            dtype=np.int64)
         out = (rule, float(floor), int(self.space.index[BLIND]),
                 math.nan if p.max_collision_risk is None else float(p.max_collision_risk),
                 *search.every_tree, params, int(search.every), int(search.horizon),
@@ -411,29 +407,6 @@ _PLANS: dict[tuple[int, ...], str] = {}
 _PLANNING: dict[tuple, tuple] = {}
 """:meth:`PlannerMethod.compiled_planning`'s tuples by searcher, planner settings, scenario and
 vehicles (the objects kept with them, so that an identity is not reused while it is here)."""
-
-
-def _oracle_rows(oracle: Any, ids: tuple[str, ...], runner_vids: tuple[str, ...]
-                 ) -> tuple[np.ndarray, ...]:
-    """The oracle's scripts and IDM rows per scene vehicle (``Oracle._candidates``' for every
-    vehicle at once, triggers' targets as scene indices) and each vehicle's runner."""
-    from warnsim.planner import oracle_kernel as ok
-
-    runner = np.full(len(ids), -1, dtype=np.int64)
-    state_of = np.full(len(ids), -1, dtype=np.int64)
-    scripts: list[tuple[np.ndarray, tuple[str | None, ...]]] = []
-    vtype = np.zeros((len(ids), len(ok.VTYPE_FIELDS)))
-    for j, vid in enumerate(ids):
-        if vid in oracle._encoded:
-            runner[j] = len(scripts)
-            scripts.append(oracle._encoded[vid])
-        elif vid in oracle._types:
-            vt, v0 = oracle._types[vid]
-            vtype[j] = ok.vtype_row(vt, v0)
-        if vid in runner_vids:
-            state_of[j] = runner_vids.index(vid)
-    man, n_man = ok.script_rows(scripts, {vid: j for j, vid in enumerate(ids)})
-    return runner, state_of, man, n_man, vtype
 
 
 @functools.lru_cache(maxsize=16)
