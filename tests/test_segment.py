@@ -458,6 +458,43 @@ def test_a_takeover_that_starts_the_aeb_is_decided_in_python(
     assert r.summary.n_takeover > 0
 
 
+@pytest.mark.parametrize("config", [
+    BLIND,  # every decision the kernel's
+    {**BLIND, "takeover.model": "aeb", "planner.takeover_cost": 0.0},  # some Python's between
+], ids=["kernel", "mixed"])
+def test_the_kernels_decision_log_is_made_when_read(config: dict[str, Any],
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    """The kernel's decisions' rows are formatted when the log is first read (a sweep never
+    reads it), once: the Python loop's rows, in decision order among those Python made; the
+    method's last_decision after the episode is the Python loop's too."""
+    from warnsim.methods.planners import PlannerMethod
+
+    formatted = []
+    rows = PlannerMethod.kernel_rows
+
+    def counted(self: Any, *args: Any) -> Any:
+        formatted.append(1)
+        return rows(self, *args)
+
+    monkeypatch.setattr(PlannerMethod, "kernel_rows", counted)
+    decided = _Decided(monkeypatch)
+    sc = load_scenario(SCENARIOS["hard_brake"])
+    cfg = load_config(None, config)
+    for seed in range(3):
+        fast_method, slow_method = make_method("pomdp"), make_method("pomdp")
+        fast = run_episode(sc, cfg, fast_method, seed=seed, d_gap=8.5, record_steps=False)
+        assert decided.made > 0 and not formatted  # made, not formatted
+        with segment.switched_off():
+            slow = run_episode(sc, cfg, slow_method, seed=seed, d_gap=8.5, record_steps=False)
+        assert fast_method.last_decision() == slow_method.last_decision() is not None
+        assert fast.decisions == slow.decisions and len(fast.decisions) >= 2
+        n = len(formatted)
+        assert n > 0 and fast.decisions is fast.decisions and len(formatted) == n
+        formatted.clear()
+        decided.made = 0
+    assert (decided.left > 0) == ("takeover.model" in config)
+
+
 def test_the_kernel_leaves_other_planners_to_python() -> None:
     """Only the paper's pomdp and mdp with the oracle, on the paper's filter, decide in the
     kernel: a subclass, an instance with its own decide, another predictor, a belief that

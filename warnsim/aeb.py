@@ -43,14 +43,25 @@ def aeb_released(v: float, gap: float, v_lead: float, release_thw: float) -> boo
 def aeb_accel(a_prev: float, v: float, gap: float, v_lead: float, a_lead: float,
               p: np.ndarray) -> float:
     """The AEB's acceleration for the coming step (m/s^2, <= 0), jerk-limited from
-    ``a_prev`` (before the vehicle-limit and speed-floor clipping every action gets).
+    ``a_prev`` (before the vehicle-limit and speed-floor clipping every action gets), with
+    the parameters ``p`` (:func:`aeb_accel_of`'s, in the take-over's vector order)."""
+    return aeb_accel_of(a_prev, v, gap, v_lead, a_lead, (p[0], p[1], p[2], p[3], p[5]))
+
+
+@njit
+def aeb_accel_of(a_prev: float, v: float, gap: float, v_lead: float, a_lead: float,
+                 numbers: tuple[float, float, float, float, float]) -> float:
+    """:func:`aeb_accel` with its parameters as the numbers ``(decel_max, jerk_max, margin,
+    decel_margin, dt)`` (a kernel's branch step calls it with its parameter row's, taking no
+    array: no reference to count).
 
     What the situation needs: the deceleration that ends the closing within the gap left
     (``gap - margin``) if the vehicle ahead keeps its speed, or -- when it decelerates
     (``a_lead`` < 0, its acceleration over the last step) -- that stops the ego within the gap
     left plus the distance the vehicle ahead needs to stop; the larger of the two, plus
-    ``decel_margin``, at most ``decel_max``."""
-    decel_max, jerk_max, margin, decel_margin, dt = p[0], p[1], p[2], p[3], p[5]
+    ``decel_margin``, at most ``decel_max``; jerk-limited (``jerk_max``, over the step
+    ``dt``)."""
+    decel_max, jerk_max, margin, decel_margin, dt = numbers
     closing = v - v_lead
     need = 0.0
     if math.isfinite(gap):

@@ -38,7 +38,7 @@ import dataclasses
 import functools
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -267,16 +267,51 @@ class EpisodeTally:
             aeb_first_time=self.aeb_first)
 
 
+class DecisionLog:
+    """An episode's decision log: the methods' rows in decision order, of which the compiled
+    loop's decisions' are formatted when the log is first read (:meth:`rows`; a sweep never
+    reads it: :meth:`~warnsim.methods.planners.PlannerMethod.kernel_log`)."""
+
+    def __init__(self) -> None:
+        self._rows: list[dict[str, Any]] = []  # the rows made so far
+        self._parts: list[dict[str, Any] | Callable[[], list[dict[str, Any]]]] = []  # and all
+
+    def append(self, row: dict[str, Any]) -> None:
+        """A decision's row."""
+        self._parts.append(row)
+
+    def defer(self, rows: Callable[[], list[dict[str, Any]]]) -> None:
+        """The rows ``rows()`` makes, made when the log is read."""
+        self._parts.append(rows)
+
+    def rows(self) -> list[dict[str, Any]]:
+        """Every row, in decision order (made once)."""
+        if self._parts:
+            for part in self._parts:
+                if callable(part):
+                    self._rows += part()
+                else:
+                    self._rows.append(part)
+            self._parts = []
+        return self._rows
+
+
 @dataclass
 class EpisodeResult:
-    """The episode's summary row, its per-step rows, its decision log and the wall time of
-    each decision (ms; kept apart from the log, which is deterministic given the seed)."""
+    """The episode's summary row, its per-step rows, its decision log (:attr:`decisions`) and
+    the wall time of each decision (ms; kept apart from the log, which is deterministic given
+    the seed)."""
 
     summary: EpisodeSummary
     steps: list[StepRow] = field(default_factory=list)
     belief_labels: tuple[str, ...] = ()
-    decisions: list[dict[str, Any]] = field(default_factory=list)
+    log: DecisionLog = field(default_factory=DecisionLog, repr=False, compare=False)
     decision_wall_ms: list[tuple[float, float]] = field(default_factory=list)
+
+    @property
+    def decisions(self) -> list[dict[str, Any]]:
+        """The decision log's rows (``decisions.csv``'s), in decision order."""
+        return self.log.rows()
 
 
 def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed: int,
@@ -328,7 +363,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 or bool(call_hook(method, "observes_scenes")))
 
     steps: list[StepRow] = []
-    decisions: list[dict[str, Any]] = []
+    decisions = DecisionLog()
     wall_ms: list[tuple[float, float]] = []
     tally = EpisodeTally()
 
@@ -420,7 +455,7 @@ def run_episode(scenario: Scenario, cfg: Config, method: WarningMethod, *, seed:
                 if kernel_made is not None:
                     assert isinstance(method, PlannerMethod)  # (compiled_planning's)
                     # (a paper planner's own log: as_log's checks hold by construction)
-                    decisions += method.kernel_rows(kernel_made, times, belief)
+                    decisions.defer(method.kernel_log(kernel_made, times, belief))
                     for j, w, ms in zip(kernel_made.k, kernel_made.chosen,
                                         kernel_made.wall_ms, strict=True):
                         wall_ms.append((times[j], ms))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -82,6 +83,7 @@ class PlannerMethod(WarningMethod):
             ctx.cfg.planner.belief_floor)
         self.cfg = ctx.cfg
         self._log: dict[str, Any] | None = None
+        self._pending: tuple[Any, BeliefFilter] | None = None  # kernel_log's last decisions
 
     def observe(self, scene: Scene) -> None:
         self.predictor.update(scene)
@@ -162,6 +164,7 @@ class PlannerMethod(WarningMethod):
         q, labels, weights, plan, risk = self.q_values(obs, belief)
         chosen = choose(q, risk, self.cfg.planner.max_collision_risk)
         self._log = self.log_of(labels, weights, q, plan, risk, chosen, belief)
+        self._pending = None
         return chosen
 
     def log_of(self, labels: list[str], weights: np.ndarray, q: np.ndarray, plan: str,
@@ -188,23 +191,38 @@ class PlannerMethod(WarningMethod):
                     ) -> list[dict[str, Any]]:
         """The decision log's rows (``t``, :meth:`log_of`'s columns, ``chosen``) of the
         decisions the compiled loop made (a :class:`~warnsim.sumo.segment.KernelDecisions`),
-        as :meth:`decide` and the episode log them; the last one's log is then this method's
-        :meth:`last_decision`."""
+        as :meth:`decide` and the episode log them."""
+        return [{"t": times[k], **log, "chosen": WARNINGS[w]}
+                for k, w, log in self._kernel_logs(made, belief)]
+
+    def kernel_log(self, made: Any, times: tuple[float, ...], belief: BeliefFilter
+                   ) -> Callable[[], list[dict[str, Any]]]:
+        """:meth:`kernel_rows` of these decisions, made when called: the episode's log formats
+        them when it is read (:class:`~warnsim.episode.DecisionLog`; a sweep never reads it).
+        They do not depend on anything that changes later in the episode: the compiled loop
+        serves no belief over the BRAKE deceleration (whose summary the log has) and the
+        oracle, which has nothing to :meth:`~warnsim.planner.prediction.Predictor.describe`
+        (:meth:`compiled_planning`). The last of them is :meth:`last_decision`'s until the
+        next decision."""
+        self._pending = (made, belief)
+        return functools.partial(self.kernel_rows, made, times, belief)
+
+    def _kernel_logs(self, made: Any, belief: BeliefFilter
+                     ) -> Iterator[tuple[int, int, dict[str, Any]]]:
+        """Each decision of ``made``'s step, warning and :meth:`log_of` row."""
         labels = self.space.labels
-        rows = []
         for k, w, n, roots, weights, q, risk, plan in zip(
-                made.k, made.chosen, made.n_roots, made.roots, made.weights, made.q, made.risk,
-                made.plans, strict=True):
+                made.k, made.chosen, made.n_roots.tolist(), made.roots.tolist(),
+                made.weights.tolist(), made.q.tolist(), made.risk.tolist(),
+                made.plans.tolist(), strict=True):
             key = tuple(plan)
             text = _PLANS.get(key)
             if text is None:
                 if len(_PLANS) >= 4096:
                     _PLANS.clear()
                 text = _PLANS[key] = " ".join([WARNINGS[j] for j in plan])
-            self._log = self.log_of([labels[r] for r in roots[:n]], weights[:n], q, text,
-                                    risk, WarningLevel(w), belief)
-            rows.append({"t": times[k], **self._log, "chosen": WARNINGS[w]})
-        return rows
+            yield k, w, self.log_of([labels[r] for r in roots[:n]], weights[:n], q, text, risk,
+                                    WarningLevel(w), belief)
 
     def compiled_planning(self, belief: BeliefFilter, ids: tuple[str, ...],
                           runner_vids: tuple[str, ...]) -> tuple | None:
@@ -253,6 +271,11 @@ class PlannerMethod(WarningMethod):
         return out
 
     def last_decision(self) -> dict[str, Any] | None:
+        if self._pending is not None:  # the compiled loop's last decision (kernel_log's)
+            made, belief = self._pending
+            self._pending = None
+            *_, (_, _, self._log) = self._kernel_logs(type(made)(*(f[-1:] for f in made)),
+                                                      belief)
         return self._log
 
 

@@ -234,21 +234,31 @@ def _batch(roots: np.ndarray, n_r: int, p: Planning) -> tuple[tuple, tuple]:
                 same = False
                 break
     if not same:
+        # element by element, from locals: a row view, or a named tuple's field read in the
+        # loop, would count a reference each time (atomic operations)
+        p_spine, p_stay, p_start, p_step, p_sched, p_prob, p_parent, p_shared = (
+            p.spine_sched, p.stay_prob, p.roll_start, p.roll_step, p.roll_sched, p.roll_prob,
+            p.roll_parent, p.roll_shared)
         at = 0
         for r in range(n_r):
             mode = roots[r]
             held_roots[r] = mode
-            spine_sched[r] = p.spine_sched[mode]
-            stay[r] = p.stay_prob[mode]
-            first = p.roll_start[mode]
-            for i in range(first, p.roll_start[mode + 1]):
+            for c in range(p_spine.shape[1]):
+                spine_sched[r, c] = p_spine[mode, c]
+            for h in range(p_stay.shape[1]):
+                for w in range(p_stay.shape[2]):
+                    stay[r, h, w] = p_stay[mode, h, w]
+            first = p_start[mode]
+            for i in range(first, p_start[mode + 1]):
                 roll_root[at] = r
-                roll_step[at] = p.roll_step[i]
-                roll_sched[at] = p.roll_sched[i]
-                roll_prob[at] = p.roll_prob[i]
-                parent = p.roll_parent[i]  # a row of the mode's: the batch's
+                roll_step[at] = p_step[i]
+                for c in range(p_sched.shape[1]):
+                    roll_sched[at, c] = p_sched[i, c]
+                for w in range(p_prob.shape[1]):
+                    roll_prob[at, w] = p_prob[i, w]
+                parent = p_parent[i]  # a row of the mode's: the batch's
                 roll_parent[at] = -1 if parent < 0 else at - (i - first) + parent
-                roll_shared[at] = p.roll_shared[i]
+                roll_shared[at] = p_shared[i]
                 at += 1
         held[0], held[1] = n_r, at
     n_b = held[1]
@@ -266,6 +276,10 @@ def _oracle(t: float, scene: tuple, road: tuple, script_states: np.ndarray, p: P
     ``Oracle._trajectories`` builds them, then :func:`~warnsim.planner.prediction._pack`)."""
     ego_s, ego_v, _, s, y, v, a, length, width = scene
     ego_lane_y, lane_width, lane_ys = road
+    # the planning's arrays as locals: a named tuple's field read in a loop counts a
+    # reference each time (numba's reference counting: atomic operations)
+    p_runner, p_man, p_n_man, p_state_of, p_vtype = p.runner, p.man, p.n_man, p.state_of, \
+        p.vtype
     n = s.shape[0]
     pos = np.full(n, -1, dtype=np.int64)  # each scene vehicle's candidate index
     ahead = np.empty(n, dtype=np.int64)
@@ -279,12 +293,12 @@ def _oracle(t: float, scene: tuple, road: tuple, script_states: np.ndarray, p: P
     runner = np.full(n_c, -1, dtype=np.int64)
     n_s = 0
     for c in range(n_c):
-        if p.runner[ahead[c]] >= 0:
+        if p_runner[ahead[c]] >= 0:
             n_s += 1
-    man = np.zeros((n_s, p.man.shape[1], p.man.shape[2]))
+    man = np.zeros((n_s, p_man.shape[1], p_man.shape[2]))
     n_man = np.zeros(n_s, dtype=np.int64)
     states = np.zeros((n_s, len(ok.STATE_FIELDS)))
-    vtype = np.zeros((n_c, p.vtype.shape[1]))
+    vtype = np.zeros((n_c, p_vtype.shape[1]))
     front0 = np.empty(n_c)
     v0 = np.empty(n_c)
     y0 = np.empty(n_c)
@@ -294,18 +308,18 @@ def _oracle(t: float, scene: tuple, road: tuple, script_states: np.ndarray, p: P
     for c in range(n_c):
         j = ahead[c]
         front0[c], v0[c], y0[c], len_c[c], wid_c[c] = s[j], v[j], y[j], length[j], width[j]
-        src = p.runner[j]
+        src = p_runner[j]
         if src >= 0:
             runner[c] = k_s
-            n_man[k_s] = p.n_man[src]
-            for i in range(p.man.shape[1]):
-                for f in range(p.man.shape[2]):
-                    man[k_s, i, f] = p.man[src, i, f]
-                to = p.man[src, i, ok.M_TRIGGER_TO]
+            n_man[k_s] = p_n_man[src]
+            for i in range(p_man.shape[1]):
+                for f in range(p_man.shape[2]):
+                    man[k_s, i, f] = p_man[src, i, f]
+                to = p_man[src, i, ok.M_TRIGGER_TO]
                 if to >= 0.0:  # a scene index: the candidate's, or unseen
                     c_to = pos[int(to)]
                     man[k_s, i, ok.M_TRIGGER_TO] = float(c_to) if c_to >= 0 else ok.TO_UNSEEN
-            r = p.state_of[j]
+            r = p_state_of[j]
             if r >= 0:
                 states[k_s, ok.S_INDEX] = script_states[r, ok.S_INDEX]
                 states[k_s, ok.S_RUNNING] = script_states[r, ok.S_RUNNING]
@@ -313,8 +327,8 @@ def _oracle(t: float, scene: tuple, road: tuple, script_states: np.ndarray, p: P
             states[k_s, ok.S_SPEED] = v0[c]  # commanding its current speed
             k_s += 1
         else:
-            for f in range(p.vtype.shape[1]):
-                vtype[c, f] = p.vtype[j, f]
+            for f in range(p_vtype.shape[1]):
+                vtype[c, f] = p_vtype[j, f]
     front, vk, yk = ok.oracle_trajectories(
         t, p.steps, p.dt, ego_s, ego_v, (front0, v0, y0, len_c, wid_c),
         (runner, man, n_man, states, vtype), (p.ego_lane, ego_lane_y, lane_ys, p.lat_rate))

@@ -29,7 +29,7 @@ from typing import NamedTuple
 import numpy as np
 
 from warnsim._jit import njit
-from warnsim.aeb import AEB_PARAMS, aeb_accel, aeb_released
+from warnsim.aeb import AEB_PARAMS, aeb_accel_of, aeb_released
 from warnsim.driver import CAR_FOLLOWING_FIELDS
 from warnsim.idm import IDM_FIELDS, idm_cah_scalar, idm_scalar
 from warnsim.modes import AEB_B, BLIND_B, SAFE_B
@@ -294,8 +294,10 @@ def _simulate_tree(x0: float, v0: float, a0: float, tree: Branches, pred: Predic
             if behaviour == AEB_B and not on:
                 behaviour = SAFE_B
             if behaviour == AEB_B:
-                a = aeb_accel(a_prev, v, gap, v_lead, leader_accel(vp, a_now, j, k, dt),
-                              params[r, AEB_PARAMS_AT:AEB_PARAMS_END])
+                a = aeb_accel_of(a_prev, v, gap, v_lead, leader_accel(vp, a_now, j, k, dt),
+                                 (params[r, P_AEB_DECEL_MAX], params[r, P_AEB_JERK_MAX],
+                                  params[r, P_AEB_MARGIN], params[r, P_AEB_DECEL_MARGIN],
+                                  params[r, P_AEB_DT]))  # aeb_accel's numbers
             else:
                 coeffs = (params[r, P_V0], params[r, P_T], params[r, P_S0], params[r, P_A],
                           params[r, P_B], params[r, P_DELTA])

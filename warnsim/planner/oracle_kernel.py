@@ -365,8 +365,7 @@ def oracle_trajectories(t: float, steps: int, dt: float, ego_s: float, ego_v: fl
                         int(man[r, idx, M_TYPE]) == LANE_OFFSET:  # this step's sideways move
                     y[k + 1, j] += _offset_shift(man[r, idx, M_OFFSET], man[r, idx, M_DURATION],
                                                  tk - st[r, S_BEGAN], dt)
-            else:
-                p = vtype[j]
+            else:  # (vtype[j, .] read in place: a row view would count a reference each step)
                 gap = math.inf
                 v_lead = v[k, j]
                 for i in range(n):
@@ -376,13 +375,14 @@ def oracle_trajectories(t: float, steps: int, dt: float, ego_s: float, ego_v: fl
                         if g < gap:
                             gap = g
                             v_lead = v[k, i]
-                if p[V_IDM] == 0.0:
+                if vtype[j, V_IDM] == 0.0:
                     acc = 0.0
                 else:
                     acc = idm_scalar(v[k, j], v_lead, gap,
-                                     (p[V_DESIRED_SPEED], p[V_TAU], p[V_MIN_GAP], p[V_ACCEL],
-                                      p[V_DECEL], p[V_DELTA]))
-                    acc = _max(acc, -p[V_EMERGENCY_DECEL])
+                                     (vtype[j, V_DESIRED_SPEED], vtype[j, V_TAU],
+                                      vtype[j, V_MIN_GAP], vtype[j, V_ACCEL], vtype[j, V_DECEL],
+                                      vtype[j, V_DELTA]))
+                    acc = _max(acc, -vtype[j, V_EMERGENCY_DECEL])
                 v[k + 1, j] = _max(0.0, v[k, j] + acc * dt)
             front[k + 1, j] = front[k, j] + 0.5 * (v[k, j] + v[k + 1, j]) * dt
     return front, v, y

@@ -169,18 +169,20 @@ def _decision_buffers(times: tuple[float, ...], n_dec: int, m: int, horizon: int
 
 
 class KernelDecisions(NamedTuple):
-    """The decisions a call of the kernel made, one list entry per decision: its step, its
-    warning (an index of :class:`~warnsim.warning.WarningLevel`), the log's numbers (the
-    roots and their weights: the first ``n_roots`` of a row) and its time (ms)."""
+    """The decisions a call of the kernel made, one entry per decision: its step, its warning
+    (an index of :class:`~warnsim.warning.WarningLevel`) and its time (ms), as lists; the
+    log's numbers as arrays of their own (copies, one row per decision: the roots and their
+    weights are the first ``n_roots`` of a row), read when the log is
+    (:meth:`~warnsim.methods.planners.PlannerMethod.kernel_rows`)."""
 
     k: list[int]
     chosen: list[int]
-    n_roots: list[int]
-    roots: list[list[int]]
-    weights: list[list[float]]
-    q: list[list[float]]
-    risk: list[list[float]]
-    plans: list[list[int]]
+    n_roots: np.ndarray
+    roots: np.ndarray
+    weights: np.ndarray
+    q: np.ndarray
+    risk: np.ndarray
+    plans: np.ndarray
     wall_ms: list[float]
 
 
@@ -276,7 +278,7 @@ class CompiledSteps:
 
     def decisions_made(self) -> KernelDecisions | None:
         """The decisions the kernel made since the last time this was asked (``None``:
-        none), as columns of Python numbers; :attr:`warned` is brought up to date."""
+        none); :attr:`warned` is brought up to date."""
         (_, _, ks, chosen, n_roots, q, risk, roots, weights, plans, ns, made,
          *_) = self._decisions
         a, b = self._read, int(made[0])
@@ -284,11 +286,9 @@ class CompiledSteps:
         if a == b:
             return None
         self.warned[ks[a:b]] = chosen[a:b]
-        widest = int(n_roots[a:b].max())
-        return KernelDecisions(ks[a:b].tolist(), chosen[a:b].tolist(), n_roots[a:b].tolist(),
-                               roots[a:b, :widest].tolist(), weights[a:b, :widest].tolist(),
-                               q[a:b].tolist(), risk[a:b].tolist(), plans[a:b].tolist(),
-                               (ns[a:b] / 1e6).tolist())
+        return KernelDecisions(ks[a:b].tolist(), chosen[a:b].tolist(), n_roots[a:b].copy(),
+                               roots[a:b].copy(), weights[a:b].copy(), q[a:b].copy(),
+                               risk[a:b].copy(), plans[a:b].copy(), (ns[a:b] / 1e6).tolist())
 
     def raise_for(self, how: int) -> None:
         """Raise the error of a call that ended :data:`LOST` (the vehicle SUMO lost, named as

@@ -381,12 +381,14 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
                            beliefs[1 - which[0]], filt.work)
         which[0] = 1 - which[0]
     traj = ok.Trajectories(buf[0:1, 1:], buf[2:3, 1:], length)
+    # the others' rows, viewed once (a view made in the loop counts a reference each time)
+    others_s, others_y, others_v, others_a = buf[0, 1:], buf[1, 1:], buf[2, 1:], buf[3, 1:]
     for k in range(k0, k_end):
         ego_s, v = buf[0, 0], buf[2, 0]
         ego_lane_y = centres[starts[edges[0]] + lanes[0]]
         if k > k0:
             li, gap, v_lead, ttc, a_lead = leader_ttc(
-                buf[0, 1:], buf[1, 1:], length, width, buf[2, 1:], buf[3, 1:],
+                others_s, others_y, length, width, others_v, others_a,
                 (ego_s, ego_lane_y, lane_width, v))
         if k > k0 or carry.warning == DECIDE_FIRST:
             if ep.silent and k % ep.every == 0:  # a decision, none: T(., none) keeps the
@@ -401,7 +403,7 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
                 e = edges[0]
                 w, n_r = dk.decide(
                     beliefs[which[0]], dec.times[k],
-                    (ego_s, v, buf[3, 0], buf[0, 1:], buf[1, 1:], buf[2, 1:], buf[3, 1:], length,
+                    (ego_s, v, buf[3, 0], others_s, others_y, others_v, others_a, length,
                      width), (ego_lane_y, lane_width, centres[starts[e]:starts[e + 1]]), st,
                     dec.plan, (dec.q[i], dec.risk[i], dec.roots[i], dec.weights[i],
                                dec.plans[i], dec.scratch), filt.work)
@@ -431,9 +433,10 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
         a_prev[0] = a
         v_next = _py_max(0.0, v + a * dt)
         cur = which[0]
-        row = rows[k]
-        row[R_GAP], row[R_EGO_V], row[R_V_LEAD], row[R_EGO_S] = gap, v, v_lead, ego_s
-        row[R_ACTION], row[R_LEADER], row[R_TTC], row[R_A_LEAD] = a, li, ttc, a_lead
+        rows[k, R_GAP], rows[k, R_EGO_V], rows[k, R_V_LEAD], rows[k, R_EGO_S] = \
+            gap, v, v_lead, ego_s
+        rows[k, R_ACTION], rows[k, R_LEADER], rows[k, R_TTC], rows[k, R_A_LEAD] = \
+            a, li, ttc, a_lead
         modes[k] = mode
         if keep_beliefs:
             for i in range(beliefs.shape[1]):
@@ -466,7 +469,7 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
         if collided < 0:
             return REFUSED, k + 1, total, a_before
         a_applied = (buf[2, 0] - v) / dt  # as SUMO measured it
-        row[R_A_APPLIED] = a_applied
+        rows[k, R_A_APPLIED] = a_applied
         nxt = 1 - cur
         top = math.nan  # a_applied not finite: the Python loop's correction (handed back)
         if math.isfinite(a_applied):
