@@ -171,7 +171,14 @@ def decide(b: np.ndarray, t: float, scene: tuple, road: tuple, script_states: np
         weights[0] = 1.0
         n_r = 1
     pred = _oracle(t, scene, road, script_states, p)
-    tree, outcomes = _batch(roots, n_r, p)
+    n_b = _batch(roots, n_r, p.batch, (p.spine_sched, p.roll_start, p.roll_step, p.roll_sched,
+                                       p.roll_prob, p.stay_prob, p.roll_parent, p.roll_shared))
+    (spine_sched, stay, roll_root, roll_step, roll_sched, roll_prob, roll_parent, roll_shared,
+     none, _, _) = p.batch
+    # a Branches' and an Outcomes' fields
+    tree = (spine_sched[:n_r], roll_root[:n_b], roll_step[:n_b], roll_sched[:n_b], none[:n_r],
+            none[:n_b], roll_parent[:n_b], roll_shared[:n_b])
+    outcomes = (roll_prob[:n_b], stay[:n_r])
     q, seq, risk, _ = kernel.search_tree(
         ego_s, ego_v, ego_a, tree, outcomes, pred, p.params[:n_r],
         (p.every, p.horizon, p.gamma, p.penalty, p.costs))
@@ -202,43 +209,47 @@ def _argmax(x: np.ndarray, n: int) -> int:
     return best
 
 
-@njit
+@njit(helper=True)
 def _choose(q: np.ndarray, risk: np.ndarray, bound: float) -> int:
     """:func:`~warnsim.methods.planners.choose` (``bound`` NaN: ``None``): the first maximum
-    of ``q`` where ``risk <= bound`` (elsewhere ``-inf``, as ``np.where`` makes it), a
-    take-over where no warning is allowed."""
+    of ``q`` where ``risk <= bound`` (elsewhere ``-inf``, as ``np.where`` makes it: the
+    first NaN or, all masked or ``-inf``, the first), a take-over where no warning is
+    allowed."""
     n_w = q.shape[0]
     if math.isnan(bound):
         return _argmax(q, n_w)
-    masked = np.empty(n_w)
+    best = -1
+    best_q = -math.inf
+    for w in range(n_w):
+        x = q[w] if risk[w] <= bound else -math.inf
+        if math.isnan(x):
+            return w
+        if best < 0 or x > best_q:
+            best, best_q = w, x
     anyone = False
     for w in range(n_w):
-        allowed = risk[w] <= bound
-        anyone = anyone or allowed
-        masked[w] = q[w] if allowed else -math.inf
-    return _argmax(masked, n_w) if anyone else TAKEOVER
+        anyone = anyone or risk[w] <= bound
+    return best if anyone else TAKEOVER
 
 
-@njit
-def _batch(roots: np.ndarray, n_r: int, p: Planning) -> tuple[tuple, tuple]:
-    """The fields of a :class:`~warnsim.planner.kernel.Branches` and an ``Outcomes`` of the
-    roots: :meth:`~warnsim.planner.search.TreeSearch.batch`'s stacking (rows never repeat
-    with one BRAKE deceleration: nothing is the same as an earlier row), in
-    :attr:`Planning.batch`'s room (filled again only when the roots change)."""
+@njit(helper=True)
+def _batch(roots: np.ndarray, n_r: int, batch: tuple, trees: tuple) -> int:
+    """:meth:`~warnsim.planner.search.TreeSearch.batch`'s stacking of the roots' trees
+    (``trees``: :class:`Planning`'s every tree, its fields ``spine_sched`` to
+    ``roll_shared``) in :attr:`Planning.batch`'s room ``batch`` (rows never repeat with one
+    BRAKE deceleration: nothing is the same as an earlier row), filled again only when the
+    roots change; returns the number of rollouts it holds. A helper (no reference counted:
+    it makes no array, and the caller views the room)."""
     (spine_sched, stay, roll_root, roll_step, roll_sched, roll_prob, roll_parent, roll_shared,
-     none, held_roots, held) = p.batch
+     _, held_roots, held) = batch
     same = held[0] == n_r
     if same:
         for r in range(n_r):
             if held_roots[r] != roots[r]:
                 same = False
                 break
-    if not same:
-        # element by element, from locals: a row view, or a named tuple's field read in the
-        # loop, would count a reference each time (atomic operations)
-        p_spine, p_stay, p_start, p_step, p_sched, p_prob, p_parent, p_shared = (
-            p.spine_sched, p.stay_prob, p.roll_start, p.roll_step, p.roll_sched, p.roll_prob,
-            p.roll_parent, p.roll_shared)
+    if not same:  # element by element (a row view would count a reference)
+        p_spine, p_start, p_step, p_sched, p_prob, p_stay, p_parent, p_shared = trees
         at = 0
         for r in range(n_r):
             mode = roots[r]
@@ -261,9 +272,7 @@ def _batch(roots: np.ndarray, n_r: int, p: Planning) -> tuple[tuple, tuple]:
                 roll_shared[at] = p_shared[i]
                 at += 1
         held[0], held[1] = n_r, at
-    n_b = held[1]
-    return (spine_sched[:n_r], roll_root[:n_b], roll_step[:n_b], roll_sched[:n_b], none[:n_r],
-            none[:n_b], roll_parent[:n_b], roll_shared[:n_b]), (roll_prob[:n_b], stay[:n_r])
+    return held[1]
 
 
 @njit

@@ -383,6 +383,10 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
     traj = ok.Trajectories(buf[0:1, 1:], buf[2:3, 1:], length)
     # the others' rows, viewed once (a view made in the loop counts a reference each time)
     others_s, others_y, others_v, others_a = buf[0, 1:], buf[1, 1:], buf[2, 1:], buf[3, 1:]
+    # and the filter's arrays as locals (a named tuple's field read in the loop counts too)
+    f_scratch, f_work, f_space, f_advance = filt.scratch, filt.work, filt.space, \
+        filt.advance_matrix
+    belief_0, belief_1 = beliefs[0], beliefs[1]
     for k in range(k0, k_end):
         ego_s, v = buf[0, 0], buf[2, 0]
         ego_lane_y = centres[starts[edges[0]] + lanes[0]]
@@ -394,8 +398,8 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
             if ep.silent and k % ep.every == 0:  # a decision, none: T(., none) keeps the
                 state[2] += 1  # driver's mode (the binding checked), GroundTruthDriver.warn
                 # draws its uniform all the same; BeliefFilter.predict's product
-                numpy_loops.vecmat(beliefs[which[0]], filt.transitions[0],
-                                   beliefs[1 - which[0]], filt.work)
+                numpy_loops.vecmat(belief_0 if which[0] == 0 else belief_1, filt.transitions[0],
+                                   belief_1 if which[0] == 0 else belief_0, f_work)
                 which[0] = 1 - which[0]
             elif ep.decides and k % ep.every == 0:  # the method's decision
                 t0 = _ws_call(fn, OP_CLOCK, 0, 0.0, 0.0)
@@ -423,8 +427,8 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
                     mode = state[0]
                     j = _bisect_right(dec.cumulative[w, mode], u)
                     state[0] = min(j, dec.last[w, mode])
-                numpy_loops.vecmat(beliefs[which[0]], filt.transitions[w],
-                                   beliefs[1 - which[0]], filt.work)
+                numpy_loops.vecmat(belief_0 if which[0] == 0 else belief_1, filt.transitions[w],
+                                   belief_1 if which[0] == 0 else belief_0, f_work)
                 which[0] = 1 - which[0]
         mode = state[0]
         draw = sigma * noise[state[1]]
@@ -475,8 +479,9 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
         if math.isfinite(a_applied):
             for i in range(just_expired.shape[0]):
                 just_expired[i] = 0.0
-            top = _filter_step((beliefs[cur], beliefs[nxt], just_expired), filt.scratch,
-                               filt.work, filt.space, filt.advance_matrix,
+            top = _filter_step((belief_0, belief_1, just_expired) if cur == 0 else
+                               (belief_1, belief_0, just_expired), f_scratch,
+                               f_work, f_space, f_advance,
                                (a_applied, v, gap, v_lead, a_lead, a_before), f_numbers, lik)
         if light and (collided == 1 or not math.isfinite(top)):  # the call ends: read whole
             bad = _ws_call(fn, OP_READ, 0, 0.0, 0.0)
