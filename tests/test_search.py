@@ -189,3 +189,40 @@ def test_the_sweep_gives_the_branch_by_branch_simulations_bits() -> None:
                 tuple(pred.arrays), fast.param_rows(len(roots), brake), tuple(fast.settings))
         for got, want in zip(kernel.simulate_tree(*args), branch_by_branch(*args), strict=True):
             assert got.tobytes() == want.tobytes(), f"scene {i}, roots {roots}"
+
+
+def test_a_takeover_that_hands_back_at_once_takes_its_spines_numbers() -> None:
+    """A take-over's rollout whose AEB hands back at its first step drives SAFE from its
+    spine's state; where the spine is SAFE to the end (and had no contact before), the kernel
+    takes the spine's rewards and contact for it instead of simulating it. Bit for bit the
+    branch-by-branch simulation's: on a free road, where every take-over hands back at once
+    (the path is free), and on random scenes, where some brake first and some start after
+    the spine's contact, for every root whose spine ends SAFE."""
+    from reference_tree import simulate_tree as branch_by_branch
+
+    from warnsim.modes import AEB_B, SAFE_B
+    from warnsim.planner import kernel
+
+    fast, _, space = searchers(10)
+    every_mode = fast.batch(list(range(len(space))))
+    ends_safe = [r for r in range(len(space)) if every_mode.branches.spine_sched[r, -1] == SAFE_B]
+    assert space.index[BLIND] not in ends_safe and len(ends_safe) > 3
+    steps = fast.n_steps
+    free = (np.full((steps + 1, 1), 1e6), np.full((steps + 1, 1), 1e6 - 5.0),
+            np.full((steps + 1, 1), 10.0), np.zeros((steps + 1, 1), dtype=bool), np.zeros(1))
+    rng = np.random.default_rng(23)
+    takeovers = 0
+    for i in range(80):
+        roots = sorted({int(r) for r in rng.choice(ends_safe, size=3, replace=False)})
+        b = fast.batch(roots)
+        takeovers += int((b.branches.roll_sched[:, 0] == AEB_B).sum())
+        scene, pred = dangerous_scene(rng, 10)
+        for arrays, state in ((free, (0.0, 12.0, 0.0)),
+                              (tuple(pred.arrays), (float(scene.ego_s), float(scene.ego_v),
+                                                    float(scene.ego_a)))):
+            args = (*state, tuple(b.branches), arrays, fast.param_rows(len(roots)),
+                    tuple(fast.settings))
+            for got, want in zip(kernel.simulate_tree(*args), branch_by_branch(*args),
+                                 strict=True):
+                assert got.tobytes() == want.tobytes(), f"scene {i}, roots {roots}"
+    assert takeovers > 500  # the trees have take-over rollouts to take the spine's numbers
