@@ -383,6 +383,31 @@ def test_a_seed_sequence_gives_the_drivers_generator() -> None:
     assert type(mt._rng_noise.bit_generator) is np.random.MT19937
 
 
+def test_a_fixed_population_builds_no_stream_it_would_not_use() -> None:
+    """With fixed delays, no non-responders and no BRAKE deceleration to draw, nothing the
+    population's stream could draw matters (its one uniform is >= 0 whatever it is): the
+    driver builds no generator for it and is numpy's streams' driver, draw for draw; with
+    non-responders it draws that uniform from the stream as before."""
+    for share in (0.0, 0.4):
+        cfg = load_config(None, {**PAPER_SETTINGS, "driver.non_responder_share": share})
+        model = DriverModel.from_config(cfg, 20.0, 0.1)
+        d = cfg.driver
+        assert d.T_D.dist == d.T_R.dist == "fixed" and d.brake_decel is None
+        responders = 0
+        for seed in range(40):
+            got = GroundTruthDriver.from_config(cfg, model, np.random.SeedSequence(seed))
+            pop, rest = np.random.default_rng(np.random.SeedSequence(seed)).spawn(2)
+            noise, transition = rest.spawn(2)
+            assert (got.T_D, got.T_R, got.responds) == (
+                d.T_D.sample(pop), d.T_R.sample(pop),
+                float(pop.random()) >= d.non_responder_share)
+            assert got._rng_noise.standard_normal(4).tolist() == \
+                noise.standard_normal(4).tolist()
+            assert got._rng_transition.random(4).tolist() == transition.random(4).tolist()
+            responders += int(got.responds)
+        assert (responders == 40) == (share == 0.0)
+
+
 class _Decided:
     """How many decisions the kernel made, and how many calls it left a decision to Python."""
 

@@ -290,14 +290,20 @@ class GroundTruthDriver:
         episode's, :func:`spawn`)."""
         kind = _kind(rng)
         pop_seq, rest_seq = _seeds(rng).spawn(2)
-        rng_pop = np.random.Generator(kind(pop_seq))
+        d = cfg.driver
+        # the population's stream: none where nothing it draws matters (fixed delays, no
+        # non-responders: its one uniform is >= 0 whatever it is, no BRAKE deceleration to
+        # draw), and no other stream depends on it
+        drawn = not (d.T_D.dist == "fixed" and d.T_R.dist == "fixed"
+                     and d.non_responder_share <= 0.0 and d.brake_decel is None)
+        rng_pop = np.random.Generator(kind(pop_seq)) if drawn else None
         # the second only spawns: its seed sequence stands for its generator (of the default
         # kind, which spawn gives its children)
         rng_rest = rest_seq if kind is np.random.PCG64 else np.random.Generator(kind(rest_seq))
-        d = cfg.driver
         T_D = d.T_D.sample(rng_pop)
         T_R = d.T_R.sample(rng_pop)
-        responds = float(rng_pop.random()) >= d.non_responder_share
+        responds = (float(rng_pop.random()) >= d.non_responder_share if rng_pop is not None
+                    else True)
         if d.brake_decel is not None:
             model = dataclasses.replace(model, a_decelerate=-d.brake_decel.sample(rng_pop))
         space = ModeSpace.cached(seconds_to_steps(T_D, model.step_length),
