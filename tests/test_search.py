@@ -211,11 +211,19 @@ def test_a_takeover_that_hands_back_at_once_takes_its_spines_numbers() -> None:
     free = (np.full((steps + 1, 1), 1e6), np.full((steps + 1, 1), 1e6 - 5.0),
             np.full((steps + 1, 1), 10.0), np.zeros((steps + 1, 1), dtype=bool), np.zeros(1))
     rng = np.random.default_rng(23)
-    takeovers = 0
+    fired = 0  # take-overs that take their spine's numbers on the free road, by the rule
     for i in range(80):
         roots = sorted({int(r) for r in rng.choice(ends_safe, size=3, replace=False)})
         b = fast.batch(roots)
-        takeovers += int((b.branches.roll_sched[:, 0] == AEB_B).sum())
+        tree = b.branches
+        for r in range(len(roots)):
+            safe = tree.spine_sched[r] == SAFE_B
+            safe_from = steps - int(np.argmin(safe[::-1])) if not safe.all() else 0
+            for j in np.flatnonzero(tree.roll_root == r):
+                k = int(tree.roll_step[j]) * fast.every
+                fired += int(k >= safe_from and tree.roll_shared[j] == 0
+                             and tree.spine_same[r] < 0
+                             and bool((tree.roll_sched[j, :steps - k] == AEB_B).all()))
         scene, pred = dangerous_scene(rng, 10)
         for arrays, state in ((free, (0.0, 12.0, 0.0)),
                               (tuple(pred.arrays), (float(scene.ego_s), float(scene.ego_v),
@@ -225,4 +233,4 @@ def test_a_takeover_that_hands_back_at_once_takes_its_spines_numbers() -> None:
             for got, want in zip(kernel.simulate_tree(*args), branch_by_branch(*args),
                                  strict=True):
                 assert got.tobytes() == want.tobytes(), f"scene {i}, roots {roots}"
-    assert takeovers > 500  # the trees have take-over rollouts to take the spine's numbers
+    assert fired > 500  # (the free path: every take-over hands back at its first step)

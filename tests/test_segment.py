@@ -490,18 +490,19 @@ def test_a_takeover_that_starts_the_aeb_is_decided_in_python(
 def test_the_kernels_decision_log_is_made_when_read(config: dict[str, Any],
                                                     monkeypatch: pytest.MonkeyPatch) -> None:
     """The kernel's decisions' rows are formatted when the log is first read (a sweep never
-    reads it), once: the Python loop's rows, in decision order among those Python made; the
-    method's last_decision after the episode is the Python loop's too."""
-    from warnsim.methods.planners import PlannerMethod
+    reads it), once: the Python loop's rows, in decision order among those Python made, even
+    when the method has run another episode in between; the method's last_decision after the
+    episode is the Python loop's too."""
+    from warnsim.methods import planners
 
     formatted = []
-    rows = PlannerMethod.kernel_rows
+    rows = planners.kernel_rows
 
-    def counted(self: Any, *args: Any) -> Any:
+    def counted(*args: Any) -> Any:
         formatted.append(1)
-        return rows(self, *args)
+        return rows(*args)
 
-    monkeypatch.setattr(PlannerMethod, "kernel_rows", counted)
+    monkeypatch.setattr(planners, "kernel_rows", counted)
     decided = _Decided(monkeypatch)
     sc = load_scenario(SCENARIOS["hard_brake"])
     cfg = load_config(None, config)
@@ -512,6 +513,9 @@ def test_the_kernels_decision_log_is_made_when_read(config: dict[str, Any],
         with segment.switched_off():
             slow = run_episode(sc, cfg, slow_method, seed=seed, d_gap=8.5, record_steps=False)
         assert fast_method.last_decision() == slow_method.last_decision() is not None
+        if seed == 2:  # the same method in another episode (another bound) before the read
+            other = load_config(None, {**config, "planner.max_collision_risk": 0.2})
+            run_episode(sc, other, fast_method, seed=9, d_gap=13.5, record_steps=False)
         assert fast.decisions == slow.decisions and len(fast.decisions) >= 2
         n = len(formatted)
         assert n > 0 and fast.decisions is fast.decisions and len(formatted) == n

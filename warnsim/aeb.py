@@ -5,8 +5,9 @@ situation needs -- the deceleration that stops the closing within the gap left m
 margin, plus a margin -- up to the vehicle's limit, with a jerk limit on the way there and
 back; it hands back to the (then attentive, SAFE) driver when the ego no longer closes on the
 vehicle in its path and its time headway is at least ``release_thw`` (or the path is free, or
-the ego has stopped). One compiled law (:func:`aeb_accel`) serves both the ground truth
-(:mod:`warnsim.driver`) and the searcher's kernel, so the planner predicts the AEB exactly.
+the ego has stopped). One compiled law (:func:`aeb_accel_of`; :func:`aeb_accel` takes its
+numbers as the parameter vector) serves both the ground truth (:mod:`warnsim.driver`) and
+the searcher's kernel, so the planner predicts the AEB exactly.
 
 Its numbers (``takeover.*`` in the configuration): the limit is the vehicle's emergency
 deceleration (9 m/s^2, SUMO's and MovSim's); the jerk limit 12.65 m/s^3 is the braking
@@ -113,5 +114,5 @@ def aeb_triggers(v: float, gap: float, v_lead: float, a_lead: float, p: np.ndarr
     return need > 0.0 and gap - margin <= need
 
 
-__all__ = ["AEB_PARAMS", "RELEASE_THW", "aeb_accel", "aeb_released", "aeb_triggers",
-           "braking_distance"]
+__all__ = ["AEB_PARAMS", "RELEASE_THW", "aeb_accel", "aeb_accel_of", "aeb_released",
+           "aeb_triggers", "braking_distance"]

@@ -287,13 +287,20 @@ class DecisionLog:
     def rows(self) -> list[dict[str, Any]]:
         """Every row, in decision order (made once)."""
         if self._parts:
+            rows = list(self._rows)
             for part in self._parts:
                 if callable(part):
-                    self._rows += part()
+                    rows += part()
                 else:
-                    self._rows.append(part)
-            self._parts = []
+                    rows.append(part)
+            self._rows, self._parts = rows, []
         return self._rows
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, DecisionLog) and self.rows() == other.rows()
+
+    def __repr__(self) -> str:
+        return f"DecisionLog({self.rows()!r})"
 
 
 @dataclass
@@ -305,7 +312,7 @@ class EpisodeResult:
     summary: EpisodeSummary
     steps: list[StepRow] = field(default_factory=list)
     belief_labels: tuple[str, ...] = ()
-    log: DecisionLog = field(default_factory=DecisionLog, repr=False, compare=False)
+    log: DecisionLog = field(default_factory=DecisionLog)
     decision_wall_ms: list[tuple[float, float]] = field(default_factory=list)
 
     @property

@@ -72,6 +72,52 @@ def _fmt_roots(labels: list[str], weights: np.ndarray) -> str:
     return ";".join(f"{label}:{w:.6g}" for label, w in zip(labels, weights, strict=True))
 
 
+def log_row(labels: list[str], weights: np.ndarray | list[float], q: np.ndarray | list[float],
+            plan: str, risk: np.ndarray | list[float], chosen: WarningLevel, bound: float | None,
+            decel: tuple[float, float] | None, hypotheses: str) -> dict[str, Any]:
+    """A decision's row of the decision log: the roots and their weights, ``Q`` per warning,
+    the plan; with a risk ``bound``, the risk per warning and whether the bound chose
+    otherwise than ``Q``; with a ``decel`` summary (mean, sd), its columns; and what the
+    predictor believes (``hypotheses``, where it says something)."""
+    log: dict[str, Any] = {"roots": _fmt_roots(labels, weights)}
+    log.update(zip(_Q_KEYS, map(float, q), strict=True))
+    log["plan"] = plan
+    if bound is not None:  # (pomdp_delay's risk is computed only then)
+        log.update(zip(_RISK_KEYS, map(float, risk), strict=True))
+        log["bound_binding"] = int(chosen != int(np.argmax(q)))
+    if decel is not None:
+        mean, sd = decel
+        log.update(decel_mean=mean, decel_sd=sd)
+    if hypotheses:
+        log["hypotheses"] = hypotheses
+    return log
+
+
+def kernel_rows(made: Any, times: tuple[float, ...], state: tuple) -> list[dict[str, Any]]:
+    """The decision log's rows (``t``, :func:`log_row`'s columns, ``chosen``) of the decisions
+    the compiled loop made (a :class:`~warnsim.sumo.segment.KernelDecisions`), with
+    ``state`` :meth:`PlannerMethod._log_state`'s when they were made."""
+    return [{"t": times[k], **log, "chosen": WARNINGS[w]}
+            for k, w, log in _kernel_logs(made, state)]
+
+
+def _kernel_logs(made: Any, state: tuple) -> Iterator[tuple[int, int, dict[str, Any]]]:
+    """Each decision of ``made``'s step, warning and :func:`log_row` row."""
+    labels, bound, decel, hypotheses = state
+    for k, w, n, roots, weights, q, risk, plan in zip(
+            made.k, made.chosen, made.n_roots.tolist(), made.roots.tolist(),
+            made.weights.tolist(), made.q.tolist(), made.risk.tolist(), made.plans.tolist(),
+            strict=True):
+        key = tuple(plan)
+        text = _PLANS.get(key)
+        if text is None:
+            if len(_PLANS) >= 4096:
+                _PLANS.clear()
+            text = _PLANS[key] = " ".join([WARNINGS[j] for j in plan])
+        yield k, w, log_row([labels[r] for r in roots[:n]], weights[:n], q, text, risk,
+                            WarningLevel(w), bound, decel, hypotheses)
+
+
 class PlannerMethod(WarningMethod):
     """Shared machinery: the prediction, the search over root modes, the decision log."""
 
@@ -83,7 +129,7 @@ class PlannerMethod(WarningMethod):
             ctx.cfg.planner.belief_floor)
         self.cfg = ctx.cfg
         self._log: dict[str, Any] | None = None
-        self._pending: tuple[Any, BeliefFilter] | None = None  # kernel_log's last decisions
+        self._pending: tuple[Any, tuple] | None = None  # kernel_log's last decisions
 
     def observe(self, scene: Scene) -> None:
         self.predictor.update(scene)
@@ -170,59 +216,31 @@ class PlannerMethod(WarningMethod):
     def log_of(self, labels: list[str], weights: np.ndarray, q: np.ndarray, plan: str,
                risk: np.ndarray, chosen: WarningLevel, belief: BeliefFilter
                ) -> dict[str, Any]:
-        """The decision log's row of a decision (:meth:`decide`'s, and the compiled loop's
-        decisions': :meth:`compiled_planning`)."""
-        bound = self.cfg.planner.max_collision_risk
-        log: dict[str, Any] = {"roots": _fmt_roots(labels, weights)}
-        log.update(zip(_Q_KEYS, map(float, q), strict=True))
-        log["plan"] = plan
-        if bound is not None:  # (pomdp_delay's risk is computed only then)
-            log.update(zip(_RISK_KEYS, map(float, risk), strict=True))
-            log["bound_binding"] = int(chosen != int(np.argmax(q)))
-        if belief.learns_driver:
-            mean, sd = belief.decel_summary()
-            log.update(decel_mean=mean, decel_sd=sd)
-        hypotheses = self.predictor.describe()
-        if hypotheses:
-            log["hypotheses"] = hypotheses
-        return log
+        """The decision log's row of a decision (:meth:`decide`'s; the compiled loop's
+        decisions' are :func:`log_row`'s too, :meth:`kernel_log`)."""
+        return log_row(labels, weights, q, plan, risk, chosen, *self._log_state(belief)[1:])
 
-    def kernel_rows(self, made: Any, times: tuple[float, ...], belief: BeliefFilter
-                    ) -> list[dict[str, Any]]:
-        """The decision log's rows (``t``, :meth:`log_of`'s columns, ``chosen``) of the
-        decisions the compiled loop made (a :class:`~warnsim.sumo.segment.KernelDecisions`),
-        as :meth:`decide` and the episode log them."""
-        return [{"t": times[k], **log, "chosen": WARNINGS[w]}
-                for k, w, log in self._kernel_logs(made, belief)]
+    def _log_state(self, belief: BeliefFilter) -> tuple[tuple[str, ...], float | None,
+                                                          tuple[float, float] | None, str]:
+        """What a decision's row takes besides the decision's numbers, now: the mode labels,
+        the risk bound, the belief's BRAKE deceleration summary (``None``: one point) and what
+        the predictor believes."""
+        return (self.space.labels, self.cfg.planner.max_collision_risk,
+                belief.decel_summary() if belief.learns_driver else None,
+                self.predictor.describe())
 
     def kernel_log(self, made: Any, times: tuple[float, ...], belief: BeliefFilter
                    ) -> Callable[[], list[dict[str, Any]]]:
-        """:meth:`kernel_rows` of these decisions, made when called: the episode's log formats
-        them when it is read (:class:`~warnsim.episode.DecisionLog`; a sweep never reads it).
-        They do not depend on anything that changes later in the episode: the compiled loop
-        serves no belief over the BRAKE deceleration (whose summary the log has) and the
-        oracle, which has nothing to :meth:`~warnsim.planner.prediction.Predictor.describe`
-        (:meth:`compiled_planning`). The last of them is :meth:`last_decision`'s until the
-        next decision."""
-        self._pending = (made, belief)
-        return functools.partial(self.kernel_rows, made, times, belief)
-
-    def _kernel_logs(self, made: Any, belief: BeliefFilter
-                     ) -> Iterator[tuple[int, int, dict[str, Any]]]:
-        """Each decision of ``made``'s step, warning and :meth:`log_of` row."""
-        labels = self.space.labels
-        for k, w, n, roots, weights, q, risk, plan in zip(
-                made.k, made.chosen, made.n_roots.tolist(), made.roots.tolist(),
-                made.weights.tolist(), made.q.tolist(), made.risk.tolist(),
-                made.plans.tolist(), strict=True):
-            key = tuple(plan)
-            text = _PLANS.get(key)
-            if text is None:
-                if len(_PLANS) >= 4096:
-                    _PLANS.clear()
-                text = _PLANS[key] = " ".join([WARNINGS[j] for j in plan])
-            yield k, w, self.log_of([labels[r] for r in roots[:n]], weights[:n], q, text, risk,
-                                    WarningLevel(w), belief)
+        """The decision log's rows (``t``, :meth:`log_of`'s columns, ``chosen``) of the
+        decisions the compiled loop made (a :class:`~warnsim.sumo.segment.KernelDecisions`),
+        made when called: the episode's log formats them when it is read
+        (:class:`~warnsim.episode.DecisionLog`; a sweep never reads it). What the rows take
+        from this method and the belief is read now, so that a later episode (or a later
+        step) cannot change them. The last of them is :meth:`last_decision`'s until the next
+        decision."""
+        state = self._log_state(belief)
+        self._pending = (made, state)
+        return functools.partial(kernel_rows, made, times, state)
 
     def compiled_planning(self, belief: BeliefFilter, ids: tuple[str, ...],
                           runner_vids: tuple[str, ...]) -> tuple | None:
@@ -272,10 +290,9 @@ class PlannerMethod(WarningMethod):
 
     def last_decision(self) -> dict[str, Any] | None:
         if self._pending is not None:  # the compiled loop's last decision (kernel_log's)
-            made, belief = self._pending
+            made, state = self._pending
             self._pending = None
-            *_, (_, _, self._log) = self._kernel_logs(type(made)(*(f[-1:] for f in made)),
-                                                      belief)
+            *_, (_, _, self._log) = _kernel_logs(type(made)(*(f[-1:] for f in made)), state)
         return self._log
 
 

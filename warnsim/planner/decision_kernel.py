@@ -211,10 +211,10 @@ def _argmax(x: np.ndarray, n: int) -> int:
 
 @njit(helper=True)
 def _choose(q: np.ndarray, risk: np.ndarray, bound: float) -> int:
-    """:func:`~warnsim.methods.planners.choose` (``bound`` NaN: ``None``): the first maximum
-    of ``q`` where ``risk <= bound`` (elsewhere ``-inf``, as ``np.where`` makes it: the
-    first NaN or, all masked or ``-inf``, the first), a take-over where no warning is
-    allowed."""
+    """:func:`~warnsim.methods.planners.choose` (``bound`` NaN: ``None``): a take-over where no
+    warning is allowed (``risk <= bound``), else ``np.argmax`` of ``q`` with the others at
+    ``-inf`` (as ``np.where`` makes them): the first NaN, else the first maximum, which is
+    index 0 when every allowed ``q`` is ``-inf``, allowed or not."""
     n_w = q.shape[0]
     if math.isnan(bound):
         return _argmax(q, n_w)

@@ -49,7 +49,7 @@ vehicle's limits (m/s^2), the simulation step (s), the reward's weights and desi
  P_AEB_RELEASE_THW, P_AEB_DT, P_CAH, P_COOLNESS, P_JERK_MAX) = range(len(PARAM_FIELDS))
 AEB_PARAMS_AT = P_AEB_DECEL_MAX
 """``params[AEB_PARAMS_AT:AEB_PARAMS_END]`` is the AEB's vector (what :func:`aeb_accel`
-takes)."""
+takes; the tree's step reads its numbers one by one for :func:`aeb_accel_of`)."""
 AEB_PARAMS_END = AEB_PARAMS_AT + len(AEB_FIELDS)
 
 

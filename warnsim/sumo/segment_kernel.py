@@ -383,7 +383,8 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
     traj = ok.Trajectories(buf[0:1, 1:], buf[2:3, 1:], length)
     # the others' rows, viewed once (a view made in the loop counts a reference each time)
     others_s, others_y, others_v, others_a = buf[0, 1:], buf[1, 1:], buf[2, 1:], buf[3, 1:]
-    # and the filter's arrays as locals (a named tuple's field read in the loop counts too)
+    # and the filter's arrays a step reads as locals (a named tuple's field read in the loop
+    # counts too; a decision's step still reads a transition matrix and the work array)
     f_scratch, f_work, f_space, f_advance = filt.scratch, filt.work, filt.space, \
         filt.advance_matrix
     belief_0, belief_1 = beliefs[0], beliefs[1]
