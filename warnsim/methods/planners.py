@@ -68,7 +68,7 @@ _Q_KEYS = tuple(f"q_{w}" for w in WARNINGS)
 _RISK_KEYS = tuple(f"risk_{w}" for w in WARNINGS)
 
 
-def _fmt_roots(labels: list[str], weights: np.ndarray) -> str:
+def _fmt_roots(labels: list[str], weights: np.ndarray | list[float]) -> str:
     return ";".join(f"{label}:{w:.6g}" for label, w in zip(labels, weights, strict=True))
 
 
