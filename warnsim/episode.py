@@ -38,7 +38,7 @@ import dataclasses
 import functools
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -62,7 +62,7 @@ from warnsim.methods.planners import PlannerMethod
 from warnsim.metrics import episode_measures
 from warnsim.modes import ModeSpace
 from warnsim.rewards import trajectory_reward_scalar
-from warnsim.rows import EpisodeSummary, StepRow
+from warnsim.rows import DecisionLog, EpisodeSummary, StepRow
 from warnsim.scenario import Scenario
 from warnsim.scene import leader_ttc, time_to_collision
 from warnsim.sensors import Perception, perception_is_ideal
@@ -265,42 +265,6 @@ class EpisodeTally:
             objective=self.reward + self.warning_cost + collision_cost,
             responds=int(responds), aeb_activations=self.aeb_activations,
             aeb_first_time=self.aeb_first)
-
-
-class DecisionLog:
-    """An episode's decision log: the methods' rows in decision order, of which the compiled
-    loop's decisions' are formatted when the log is first read (:meth:`rows`; a sweep never
-    reads it: :meth:`~warnsim.methods.planners.PlannerMethod.kernel_log`)."""
-
-    def __init__(self) -> None:
-        self._rows: list[dict[str, Any]] = []  # the rows made so far
-        self._parts: list[dict[str, Any] | Callable[[], list[dict[str, Any]]]] = []  # and all
-
-    def append(self, row: dict[str, Any]) -> None:
-        """A decision's row."""
-        self._parts.append(row)
-
-    def defer(self, rows: Callable[[], list[dict[str, Any]]]) -> None:
-        """The rows ``rows()`` makes, made when the log is read."""
-        self._parts.append(rows)
-
-    def rows(self) -> list[dict[str, Any]]:
-        """Every row, in decision order (made once)."""
-        if self._parts:
-            rows = list(self._rows)
-            for part in self._parts:
-                if callable(part):
-                    rows += part()
-                else:
-                    rows.append(part)
-            self._rows, self._parts = rows, []
-        return self._rows
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, DecisionLog) and self.rows() == other.rows()
-
-    def __repr__(self) -> str:
-        return f"DecisionLog({self.rows()!r})"
 
 
 @dataclass

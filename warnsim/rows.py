@@ -1,6 +1,7 @@
 """The rows warnsim writes, typed: an episode's summary (a row of ``episodes.csv``) and a
 simulation step (a row of ``steps.csv``), each a frozen dataclass whose fields are the CSV's
-columns in order, and the one number format every CSV uses.
+columns in order, an episode's decision log (the rows of ``decisions.csv``), and the one
+number format every CSV uses.
 
 A column exists because a field does: a row cannot miss a column or carry a misspelt one
 (the constructor refuses both), and the column lists are derived from the fields.
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -109,3 +111,39 @@ class StepRow:
 STEP_COLUMNS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(StepRow)
                                       if f.name != "belief")
 """The columns of ``steps.csv`` before the belief's."""
+
+
+class DecisionLog:
+    """An episode's decision log: the methods' rows in decision order, of which the compiled
+    loop's decisions' are formatted when the log is first read (:meth:`rows`; a sweep never
+    reads it: :meth:`~warnsim.methods.planners.PlannerMethod.kernel_log`)."""
+
+    def __init__(self) -> None:
+        self._rows: list[dict[str, Any]] = []  # the rows made so far
+        self._parts: list[dict[str, Any] | Callable[[], list[dict[str, Any]]]] = []  # and all
+
+    def append(self, row: dict[str, Any]) -> None:
+        """A decision's row."""
+        self._parts.append(row)
+
+    def defer(self, rows: Callable[[], list[dict[str, Any]]]) -> None:
+        """The rows ``rows()`` makes, made when the log is read."""
+        self._parts.append(rows)
+
+    def rows(self) -> list[dict[str, Any]]:
+        """Every row, in decision order (made once)."""
+        if self._parts:
+            rows = list(self._rows)
+            for part in self._parts:
+                if callable(part):
+                    rows += part()
+                else:
+                    rows.append(part)
+            self._rows, self._parts = rows, []
+        return self._rows
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, DecisionLog) and self.rows() == other.rows()
+
+    def __repr__(self) -> str:
+        return f"DecisionLog({self.rows()!r})"

@@ -234,7 +234,7 @@ class PlannerMethod(WarningMethod):
         """The decision log's rows (``t``, :meth:`log_of`'s columns, ``chosen``) of the
         decisions the compiled loop made (a :class:`~warnsim.sumo.segment.KernelDecisions`),
         made when called: the episode's log formats them when it is read
-        (:class:`~warnsim.episode.DecisionLog`; a sweep never reads it). What the rows take
+        (:class:`~warnsim.rows.DecisionLog`; a sweep never reads it). What the rows take
         from this method and the belief is read now, so that a later episode (or a later
         step) cannot change them. The last of them is :meth:`last_decision`'s until the next
         decision."""
