@@ -138,7 +138,7 @@ class Decision(NamedTuple):
     plan: np.ndarray
     """``(H,)`` int64: the warning sequence along the heaviest root's spine."""
     scratch: np.ndarray
-    """``(W,)``: room for a product."""
+    """``(W,)``: room for a product, and for the decision rule's masked ``Q``."""
 
 
 @njit
@@ -194,7 +194,7 @@ def decide(b: np.ndarray, t: float, scene: tuple, road: tuple, script_states: np
     heaviest = _argmax(row_w, n_r)
     for h in range(seq.shape[1]):
         out.plan[h] = seq[heaviest, h]
-    return _choose(out.q, out.risk, p.bound), n_r
+    return _choose(out.q, out.risk, p.bound, out.scratch), n_r
 
 
 @njit(helper=True)
@@ -210,26 +210,19 @@ def _argmax(x: np.ndarray, n: int) -> int:
 
 
 @njit(helper=True)
-def _choose(q: np.ndarray, risk: np.ndarray, bound: float) -> int:
-    """:func:`~warnsim.methods.planners.choose` (``bound`` NaN: ``None``): a take-over where no
-    warning is allowed (``risk <= bound``), else ``np.argmax`` of ``q`` with the others at
-    ``-inf`` (as ``np.where`` makes them): the first NaN, else the first maximum, which is
-    index 0 when every allowed ``q`` is ``-inf``, allowed or not."""
+def _choose(q: np.ndarray, risk: np.ndarray, bound: float, masked: np.ndarray) -> int:
+    """:func:`~warnsim.methods.planners.choose` (``bound`` NaN: ``None``): the first maximum
+    of ``q`` where ``risk <= bound`` (elsewhere ``-inf``, as ``np.where`` makes it, written
+    into ``masked``), a take-over where no warning is allowed."""
     n_w = q.shape[0]
     if math.isnan(bound):
         return _argmax(q, n_w)
-    best = -1
-    best_q = -math.inf
-    for w in range(n_w):
-        x = q[w] if risk[w] <= bound else -math.inf
-        if math.isnan(x):
-            return w
-        if best < 0 or x > best_q:
-            best, best_q = w, x
     anyone = False
     for w in range(n_w):
-        anyone = anyone or risk[w] <= bound
-    return best if anyone else TAKEOVER
+        allowed = risk[w] <= bound
+        anyone = anyone or allowed
+        masked[w] = q[w] if allowed else -math.inf
+    return _argmax(masked, n_w) if anyone else TAKEOVER
 
 
 @njit(helper=True)

@@ -173,7 +173,7 @@ class KernelDecisions(NamedTuple):
     (an index of :class:`~warnsim.warning.WarningLevel`) and its time (ms), as lists; the
     log's numbers as arrays of their own (copies, one row per decision: the roots and their
     weights are the first ``n_roots`` of a row), read when the log is
-    (:meth:`~warnsim.methods.planners.PlannerMethod.kernel_rows`)."""
+    (:func:`~warnsim.methods.planners.kernel_rows`)."""
 
     k: list[int]
     chosen: list[int]

@@ -338,6 +338,18 @@ def _numbers(m: np.ndarray) -> tuple[float, float, float, float, float, float, f
     return (m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8], m[9], m[10], m[11], m[12])
 
 
+@njit(helper=True)
+def _predict(belief_0: np.ndarray, belief_1: np.ndarray, which: np.ndarray,
+             transition: np.ndarray, work: np.ndarray) -> None:
+    """:meth:`~warnsim.estimator.BeliefFilter.predict`'s product with numpy's own loop: the
+    belief row ``which[0]`` times ``transition`` into the other row, which then holds it."""
+    if which[0] == 0:
+        numpy_loops.vecmat(belief_0, transition, belief_1, work)
+    else:
+        numpy_loops.vecmat(belief_1, transition, belief_0, work)
+    which[0] = 1 - which[0]
+
+
 @njit
 def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
               driver_fields: tuple, filter_fields: tuple, script_fields: tuple,
@@ -376,18 +388,16 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
     li, gap, v_lead, ttc, a_lead = carry.leader, carry.gap, carry.v_lead, carry.ttc, \
         carry.a_lead
     a_before, total = carry.a_before, carry.reward
-    if carry.warning >= 0:  # BeliefFilter.predict's product, numpy's own loop
-        numpy_loops.vecmat(beliefs[which[0]], filt.transitions[carry.warning],
-                           beliefs[1 - which[0]], filt.work)
-        which[0] = 1 - which[0]
-    traj = ok.Trajectories(buf[0:1, 1:], buf[2:3, 1:], length)
     # the others' rows, viewed once (a view made in the loop counts a reference each time)
     others_s, others_y, others_v, others_a = buf[0, 1:], buf[1, 1:], buf[2, 1:], buf[3, 1:]
     # and the filter's arrays a step reads as locals (a named tuple's field read in the loop
-    # counts too; a decision's step still reads a transition matrix and the work array)
+    # counts too; a decision's step still views its transition matrix)
     f_scratch, f_work, f_space, f_advance = filt.scratch, filt.work, filt.space, \
         filt.advance_matrix
     belief_0, belief_1 = beliefs[0], beliefs[1]
+    if carry.warning >= 0:
+        _predict(belief_0, belief_1, which, filt.transitions[carry.warning], f_work)
+    traj = ok.Trajectories(buf[0:1, 1:], buf[2:3, 1:], length)
     for k in range(k0, k_end):
         ego_s, v = buf[0, 0], buf[2, 0]
         ego_lane_y = centres[starts[edges[0]] + lanes[0]]
@@ -399,9 +409,7 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
             if ep.silent and k % ep.every == 0:  # a decision, none: T(., none) keeps the
                 state[2] += 1  # driver's mode (the binding checked), GroundTruthDriver.warn
                 # draws its uniform all the same; BeliefFilter.predict's product
-                numpy_loops.vecmat(belief_0 if which[0] == 0 else belief_1, filt.transitions[0],
-                                   belief_1 if which[0] == 0 else belief_0, f_work)
-                which[0] = 1 - which[0]
+                _predict(belief_0, belief_1, which, filt.transitions[0], f_work)
             elif ep.decides and k % ep.every == 0:  # the method's decision
                 t0 = _ws_call(fn, OP_CLOCK, 0, 0.0, 0.0)
                 i = dec.made[0]
@@ -411,7 +419,7 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
                     (ego_s, v, buf[3, 0], others_s, others_y, others_v, others_a, length,
                      width), (ego_lane_y, lane_width, centres[starts[e]:starts[e + 1]]), st,
                     dec.plan, (dec.q[i], dec.risk[i], dec.roots[i], dec.weights[i],
-                               dec.plans[i], dec.scratch), filt.work)
+                               dec.plans[i], dec.scratch), f_work)
                 if w == dk.TAKEOVER and dec.aeb:  # it starts the AEB: the Python loop's,
                     if k > k0:  # on the whole scene (the last step's read was light)
                         bad = _ws_call(fn, OP_READ, 0, 0.0, 0.0)
@@ -428,9 +436,7 @@ def run_steps(k0: int, k_end: int, carry_fields: tuple, world_fields: tuple,
                     mode = state[0]
                     j = _bisect_right(dec.cumulative[w, mode], u)
                     state[0] = min(j, dec.last[w, mode])
-                numpy_loops.vecmat(belief_0 if which[0] == 0 else belief_1, filt.transitions[w],
-                                   belief_1 if which[0] == 0 else belief_0, f_work)
-                which[0] = 1 - which[0]
+                _predict(belief_0, belief_1, which, filt.transitions[w], f_work)
         mode = state[0]
         draw = sigma * noise[state[1]]
         state[1] += 1
